@@ -1,0 +1,45 @@
+# ground_sim: two commands on a fresh machine, `make demo` and `make test`.
+# Both create .venv if missing and install the pinned dependencies (requirements.txt).
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.ground_sim-installed
+OUT ?= out
+
+# Keep DDS on this machine, on a domain of its own.
+export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
+export ROS_DOMAIN_ID ?= 42
+export PYTHONDONTWRITEBYTECODE :=
+export MPLBACKEND := Agg
+
+.PHONY: venv demo test test-fast bench lint clean
+
+venv: $(STAMP)
+
+$(STAMP): requirements.txt setup.py setup.cfg
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --disable-pip-version-check -r requirements.txt
+	$(PY) -m pip install -q --disable-pip-version-check --no-deps -e .
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(VENV)/bin/ground-sim takeoff --plot $(OUT)/takeoff
+
+# Every test, linters included. Tests that start ROS nodes run in a private network
+# namespace when the machine allows it (see test/run_tests.sh).
+test: $(STAMP)
+	bash test/run_tests.sh
+
+test-fast: $(STAMP)
+	$(PY) -m pytest test -q -m 'not ros and not slow'
+
+bench: $(STAMP)
+	$(PY) -m pip install -q --disable-pip-version-check -r requirements-bench.txt
+	$(PY) bench/run_all.py
+
+lint: $(STAMP)
+	$(PY) -m flake8 ground_sim test bench setup.py
+
+clean:
+	rm -rf $(VENV) build *.egg-info $(OUT)

@@ -1,0 +1,6 @@
+"""Command-line interface."""
+
+
+def main(argv=None):
+    """Run the CLI."""
+    print('hello')

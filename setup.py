@@ -1,0 +1,40 @@
+"""ament_python package set-up for ground_sim (works with colcon and with pip in a venv)."""
+
+from glob import glob
+import os
+
+from setuptools import find_packages
+from setuptools import setup
+
+package_name = 'ground_sim'
+
+
+def config_files():
+    """Return data_files entries that install config/ under share/ground_sim/config."""
+    entries = []
+    for folder in sorted({os.path.dirname(p) for p in glob('config/**/*.yaml', recursive=True)}):
+        entries.append((os.path.join('share', package_name, folder),
+                        sorted(glob(os.path.join(folder, '*.yaml')))))
+    return entries
+
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'bench']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ] + config_files(),
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='ground_sim developers',
+    maintainer_email='ground-sim@example.com',
+    description='Real-time takeoff simulator for on-ground fly-by-wire control-law design.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'ground-sim = ground_sim.cli:main',
+        ],
+    },
+)
