@@ -93,6 +93,9 @@ class Y(IntEnum):
     THRUST_L = 31       # left engine thrust [N]
     MACH = 32           # [-]
     QBAR = 33           # dynamic pressure [Pa]
+    CLEARANCE_NOSE = 34   # unloaded wheel height at full strut extension [m]; < 0: contact
+    CLEARANCE_LEFT = 35
+    CLEARANCE_RIGHT = 36
 
 
 def _labels(enum):
@@ -109,7 +112,7 @@ INPUT_UNITS = ('1', '1', 'rad', 'rad', 'rad', 'rad', '1', '1')
 LAG_UNITS = ('rad', 'rad', 'rad', 'rad', '1', '1')
 OUTPUT_UNITS = ('rad', 'rad', 'm/s', 'm/s', 'm', 'm', '1', '1', 'rad', 'm/s', 'm', '1', '1', '1',
                 'N', 'N', 'N', 'm', 'm', 'm', 'm/s', 'm/s', 'm/s', 'N', 'N', 'N',
-                '1', '1', '1', '1', 'N', 'N', '1', 'Pa')
+                '1', '1', '1', '1', 'N', 'N', '1', 'Pa', 'm', 'm', 'm')
 
 GEAR_NAMES = ('nose', 'left_main', 'right_main')
 

@@ -1,0 +1,132 @@
+"""
+Pack an :class:`~ground_sim.params.Aircraft` into the float arrays the compiled physics reads.
+
+Run-time options that are not aircraft data (wind, field elevation, switches used by the
+physics tests to turn force groups off) are arguments of :func:`pack`.
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from ground_sim.model import layout as ly
+from ground_sim.units import G0
+
+
+@dataclass(frozen=True)
+class ModelData:
+    """Packed parameters: ``P`` (N_P,), ``G`` (3, N_G) and the five ground-effect tables."""
+
+    P: np.ndarray
+    G: np.ndarray
+    tables: tuple
+
+    @property
+    def args(self):
+        """Arguments after (xs, u) of the compiled functions: (P, G, *tables)."""
+        return (self.P, self.G) + self.tables
+
+
+def static_gear_shares(ac):
+    """
+    Share [-] of the weight on (nose, left main, right main) from the statics of the geometry.
+
+    Level attitude, moments about the CG of vertical reactions only.
+
+    """
+    xn = ac.landing_gear.nose.contact_static[0]
+    xm = 0.5 * (ac.landing_gear.left_main.contact_static[0]
+                + ac.landing_gear.right_main.contact_static[0])
+    nose = -xm / (xn - xm)
+    return np.array([nose, 0.5 * (1.0 - nose), 0.5 * (1.0 - nose)])
+
+
+def pack(ac, wind_ned=(0.0, 0.0, 0.0), field_elevation=0.0, aero=True, gear=True,
+         thrust=True, gravity=G0):
+    """
+    Return :class:`ModelData` for aircraft ``ac``.
+
+    Parameters
+    ----------
+    ac : Aircraft
+    wind_ned : sequence of 3 float
+        Constant wind velocity in NED [m/s] (the air moves with this velocity).
+    field_elevation : float
+        Runway elevation above mean sea level for the ISA [m].
+    aero, gear, thrust : bool
+        Switch force groups off (physics tests: free body, free fall).
+    gravity : float
+        Gravitational acceleration [m/s^2].
+
+    """
+    P = np.zeros(ly.N_P)
+    a = ac.aero
+    geo = ac.geometry
+    act = ac.actuators
+    eng = ac.engines
+    fr = ac.landing_gear.friction
+    tail = ac.landing_gear.tail
+    values = {
+        'MASS': ac.mass, 'IXX': ac.inertia.Ixx, 'IYY': ac.inertia.Iyy, 'IZZ': ac.inertia.Izz,
+        'IXZ': ac.inertia.Ixz, 'S': geo.S, 'B': geo.b, 'CBAR': geo.cbar,
+        'XREF': geo.aero_ref_offset_x,
+        'CL0': a.CL0, 'CLA': a.CLalpha, 'CLAD': a.CLalphadot, 'CLQ': a.CLq, 'CLDE': a.CLde,
+        'CLIH': a.CLih, 'CLMAX': a.CLmax, 'CM0': a.Cm0, 'CMA': a.Cmalpha,
+        'CMAD': a.Cmalphadot, 'CMQ': a.Cmq, 'CMDE': a.Cmde, 'CMIH': a.Cmih, 'CD0': a.CD0,
+        'KIND': a.k_induced, 'CDDE': a.CDde, 'CYB': a.CYbeta, 'CYDR': a.CYdr,
+        'CLB': a.Clbeta, 'CLP': a.Clp, 'CLR': a.Clr, 'CLDA': a.Clda, 'CLDR': a.Cldr,
+        'CNB': a.Cnbeta, 'CNP': a.Cnp, 'CNR': a.Cnr, 'CNDA': a.Cnda, 'CNDR': a.Cndr,
+        'T0': eng.T0_each, 'BPR': eng.bpr, 'TAU_ENG': eng.tau, 'IDLE': eng.idle_fraction,
+        'ENG_L_X': eng.position_left[0], 'ENG_L_Y': eng.position_left[1],
+        'ENG_L_Z': eng.position_left[2], 'ENG_R_X': eng.position_right[0],
+        'ENG_R_Y': eng.position_right[1], 'ENG_R_Z': eng.position_right[2],
+        'TAU_E': act.tau_elevator, 'TAU_IH': act.tau_stabilizer, 'TAU_A': act.tau_aileron,
+        'TAU_R': act.tau_rudder, 'RATE_E': act.rate_elevator, 'RATE_IH': act.rate_stabilizer,
+        'RATE_A': act.rate_aileron, 'RATE_R': act.rate_rudder,
+        'E_LO': act.elevator_limits[0], 'E_HI': act.elevator_limits[1],
+        'IH_LO': act.stabilizer_limits[0], 'IH_HI': act.stabilizer_limits[1],
+        'A_LO': act.aileron_limits[0], 'A_HI': act.aileron_limits[1],
+        'R_LO': act.rudder_limits[0], 'R_HI': act.rudder_limits[1],
+        'MU_ROLL': fr.mu_roll, 'MU_BO': fr.mu_breakout, 'V_BO': fr.v_breakout,
+        'MU_BRAKE': fr.mu_brake_max, 'MU_SIDE': fr.mu_side_max, 'V_STIC': fr.v_stiction,
+        'V_SLIP0': fr.v_slip0,
+        'TAIL_X': tail.contact[0], 'TAIL_Y': tail.contact[1], 'TAIL_Z': tail.contact[2],
+        'TAIL_K': tail.k, 'TAIL_C': tail.c, 'TAIL_MU': tail.mu,
+        'WIND_N': wind_ned[0], 'WIND_E': wind_ned[1], 'WIND_D': wind_ned[2],
+        'GRAV': gravity, 'H_FIELD': field_elevation,
+        'AERO_ON': float(aero), 'GEAR_ON': float(gear), 'THRUST_ON': float(thrust),
+    }
+    for name, value in values.items():
+        P[getattr(ly, 'P_' + name)] = float(value)
+    missing = [n for n in dir(ly) if n.startswith('P_') and n[2:] not in values]
+    assert not missing, missing
+
+    shares = static_gear_shares(ac)
+    G = np.zeros((3, ly.N_G))
+    for i, st in enumerate(ac.struts):
+        o = st.oleo
+        t = st.tire
+        kt = t.k * st.n_tires
+        row = G[i]
+        row[ly.G_X], row[ly.G_Y] = st.contact_static[0], st.contact_static[1]
+        row[ly.G_Z0] = st.axle_at_full_extension_z
+        row[ly.G_R0] = t.R0
+        row[ly.G_KT] = kt
+        row[ly.G_CT] = 2.0 * t.zeta * math.sqrt(kt * shares[i] * ac.mass)
+        row[ly.G_AA] = o.A_a
+        row[ly.G_PA0] = o.p_a0
+        row[ly.G_V0] = o.V0
+        row[ly.G_NPOLY] = o.n_static
+        row[ly.G_KH_C] = o.rho_oil * o.A_h ** 3 / (2.0 * o.Cd ** 2 * o.A_n ** 2)
+        row[ly.G_KH_R] = o.rho_oil * o.A_h ** 3 / (2.0 * o.Cd ** 2 * o.A_n_rebound ** 2)
+        row[ly.G_SMAX] = o.s_max
+        row[ly.G_MUSEAL] = o.mu_seal
+        row[ly.G_CLIN] = o.c_lin
+        row[ly.G_BRAKE] = {'none': -1.0, 'left': 0.0, 'right': 1.0}[st.brake]
+        row[ly.G_STEER] = st.steer_limit
+        row[ly.G_CORN] = t.cornering_per_deg * 180.0 / math.pi
+    ge = ac.ground_effect
+    tables = tuple(np.asarray(v, dtype=float) for v in
+                   (ge.K_hb, ge.K_val, ge.alpha_tab, ge.dCL, ge.dCm))
+    return ModelData(P=P, G=G, tables=tables)

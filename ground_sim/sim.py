@@ -1,0 +1,266 @@
+"""
+The simulator: owns the state, steps the compiled model with fixed-step RK4.
+
+Shared by the CLI, the tests, the control-law loops and the ROS sim node. No ROS here.
+The model itself is stateless (``ground_sim.model.equations_of_motion.model``); the
+:class:`Simulator` is the one owner of time, state and the last command.
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from ground_sim.model.equations_of_motion import model
+from ground_sim.model.equations_of_motion import N_OUT
+from ground_sim.model.equations_of_motion import N_XS
+from ground_sim.model.equations_of_motion import rk4_steps
+from ground_sim.model.engine import thrust_fraction_command
+from ground_sim.model.layout import N_W
+from ground_sim.model.packing import pack
+from ground_sim.params import Aircraft
+from ground_sim.params import load_aircraft
+from ground_sim.state import INPUT_NAMES
+from ground_sim.state import L
+from ground_sim.state import N_L
+from ground_sim.state import N_U
+from ground_sim.state import N_X
+from ground_sim.state import U
+from ground_sim.state import X
+from ground_sim.state import Y
+
+#: inputs that are fractions in [0, 1]; clamped there (documented clamp)
+UNIT_INPUTS = (U.BRAKE_L, U.BRAKE_R, U.THROTTLE_R, U.THROTTLE_L)
+
+
+class InputError(ValueError):
+    """Raised for an input vector of the wrong length or with a non-finite entry."""
+
+
+def validate_input(u):
+    """
+    Return a clean float64 copy of the 8-input command ``u``.
+
+    Raises :class:`InputError` on a wrong length or a NaN/inf entry (naming it). Brakes and
+    throttles are clamped to [0, 1]; surface commands are limited by the actuators.
+
+    """
+    arr = np.array(u, dtype=float).reshape(-1)
+    if arr.shape != (N_U,):
+        raise InputError(f'input must have {N_U} entries {INPUT_NAMES}, got {arr.size}')
+    bad = [INPUT_NAMES[i] for i in range(N_U) if not math.isfinite(arr[i])]
+    if bad:
+        raise InputError(f'non-finite input: {", ".join(bad)}')
+    for i in UNIT_INPUTS:
+        arr[i] = min(max(arr[i], 0.0), 1.0)
+    return arr
+
+
+def steady_lags(md, u):
+    """Lag states [rad, rad, rad, rad, -, -] at rest for command ``u`` (actuators at command)."""
+    P = md.P
+    from ground_sim.model import layout as ly
+    lag = np.empty(N_L)
+    lag[L.DELTA_E] = min(max(u[U.DELTA_E], P[ly.P_E_LO]), P[ly.P_E_HI])
+    lag[L.DELTA_IH] = min(max(u[U.DELTA_IH], P[ly.P_IH_LO]), P[ly.P_IH_HI])
+    lag[L.DELTA_A] = min(max(u[U.DELTA_A], P[ly.P_A_LO]), P[ly.P_A_HI])
+    lag[L.DELTA_R] = min(max(u[U.DELTA_R], P[ly.P_R_LO]), P[ly.P_R_HI])
+    lag[L.THRUST_R] = thrust_fraction_command(u[U.THROTTLE_R], P[ly.P_IDLE])
+    lag[L.THRUST_L] = thrust_fraction_command(u[U.THROTTLE_L], P[ly.P_IDLE])
+    return lag
+
+
+def evaluate(md, xs, u):
+    """
+    Evaluate the model once at the 18-state ``xs`` and input ``u``.
+
+    Returns (dxs (18,), y (N_Y,), wrenches (4, 6)) [SI].
+
+    """
+    dxs = np.empty(N_XS)
+    y = np.zeros(N_OUT)
+    wr = np.zeros((N_W, 6))
+    model(np.asarray(xs, dtype=float), np.asarray(u, dtype=float), *md.args, dxs, y, wr)
+    return dxs, y, wr
+
+
+def rigid_body(md, x, u):
+    """
+    The paper's 12-state model x_dot = f(x, u) with the lags at their steady state.
+
+    Surfaces sit at their commanded positions and engines at the steady thrust of the
+    throttle, as in the paper's trim and linearization (Eq. 13, 17). Returns
+    (x_dot (12,), y (N_Y,), wrenches (4, 6)).
+
+    """
+    xs = np.concatenate([np.asarray(x, dtype=float), steady_lags(md, u)])
+    dxs, y, wr = evaluate(md, xs, u)
+    return dxs[:N_X], y, wr
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """
+    What one call of :meth:`Simulator.step` returns.
+
+    ``x`` (12) rigid-body states, ``lag`` (6) actuator/engine states, ``y`` outputs
+    (``state.Y``), ``wrenches`` (4, 6) gear/tail force and moment in body FRD, ``terminated``
+    with a ``reason`` when integration had to stop (non-finite state, runway excursion).
+
+    """
+
+    t: float
+    x: np.ndarray
+    lag: np.ndarray
+    y: np.ndarray
+    wrenches: np.ndarray
+    terminated: bool = False
+    reason: str = ''
+
+
+class Simulator:
+    """
+    Fixed-step RK4 simulation of one aircraft.
+
+    Parameters
+    ----------
+    aircraft : Aircraft or str or None
+        Aircraft data or a YAML path (default aircraft when None).
+    dt : float
+        Physics time step [s] (default 1 ms).
+    substeps : int
+        RK4 sub-steps per physics step (dt / substeps each).
+    runway_half_width : float
+        Lateral excursion [m] beyond which the run is terminated.
+    **pack_options
+        Passed to :func:`ground_sim.model.packing.pack` (wind, switches).
+
+    """
+
+    def __init__(self, aircraft=None, dt=1e-3, substeps=1, runway_half_width=60.0,
+                 **pack_options):
+        if aircraft is None or isinstance(aircraft, str):
+            aircraft = load_aircraft(aircraft)
+        if not isinstance(aircraft, Aircraft):
+            raise TypeError('aircraft must be an Aircraft, a YAML path or None')
+        if not (dt > 0.0 and math.isfinite(dt)):
+            raise ValueError(f'dt must be a positive number of seconds, got {dt}')
+        if int(substeps) < 1:
+            raise ValueError(f'substeps must be >= 1, got {substeps}')
+        self.aircraft = aircraft
+        self.md = pack(aircraft, **pack_options)
+        self.dt = float(dt)
+        self.substeps = int(substeps)
+        self.runway_half_width = float(runway_half_width)
+        self._xs = np.zeros(N_XS)
+        self._u = np.zeros(N_U)
+        self._y = np.zeros(N_OUT)
+        self._wr = np.zeros((N_W, 6))
+        self._steps = 0
+        self._t0 = 0.0
+        self.terminated = False
+        self.reason = ''
+        self.reset()
+
+    # ------------------------------------------------------------------ state access
+    @property
+    def t(self):
+        """Simulation time [s] (t0 + steps * dt, no accumulated round-off)."""
+        return self._t0 + self._steps * self.dt
+
+    @property
+    def x(self):
+        """Copy of the 12 rigid-body states (``state.X``)."""
+        return self._xs[:N_X].copy()
+
+    @property
+    def lag(self):
+        """Copy of the 6 lag states (``state.L``)."""
+        return self._xs[N_X:].copy()
+
+    @property
+    def u(self):
+        """Copy of the last command (``state.U``)."""
+        return self._u.copy()
+
+    @property
+    def y(self):
+        """Copy of the outputs at the current state (``state.Y``)."""
+        return self._y.copy()
+
+    @property
+    def wrenches(self):
+        """Copy of the (4, 6) gear and tail wrenches [N, N m] in body FRD about the CG."""
+        return self._wr.copy()
+
+    def output(self, name):
+        """One output by its ``state.Y`` name, e.g. ``'tail_clearance'``."""
+        return float(self._y[Y[name.upper()]])
+
+    def result(self):
+        """Current :class:`StepResult`."""
+        return StepResult(self.t, self.x, self.lag, self.y, self.wrenches, self.terminated,
+                          self.reason)
+
+    # ------------------------------------------------------------------ reset / step
+    def reset(self, x0=None, u0=None, lag0=None, t0=0.0):
+        """
+        Reset to rigid-body state ``x0`` (12) with command ``u0`` (8) at time ``t0`` [s].
+
+        With ``x0`` None the aircraft starts at rest at the runway threshold, settled on its
+        gear with brakes on and idle thrust (:func:`ground_sim.trim.rest_on_runway`).
+        Lags default to their steady state for ``u0``.
+
+        """
+        if x0 is None:
+            from ground_sim.trim import rest_on_runway
+            op = rest_on_runway(self.aircraft, md=self.md)
+            x0, u_rest = op.x, op.u
+            u0 = u_rest if u0 is None else u0
+        u0 = validate_input(np.zeros(N_U) if u0 is None else u0)
+        x0 = np.array(x0, dtype=float).reshape(-1)
+        if x0.shape != (N_X,) or not np.all(np.isfinite(x0)):
+            raise InputError(f'x0 must be {N_X} finite numbers (state.X order)')
+        lag = steady_lags(self.md, u0) if lag0 is None else np.array(lag0, dtype=float)
+        if lag.shape != (N_L,) or not np.all(np.isfinite(lag)):
+            raise InputError(f'lag0 must be {N_L} finite numbers (state.L order)')
+        self._xs = np.concatenate([x0, lag])
+        self._u = u0
+        self._t0 = float(t0)
+        self._steps = 0
+        self.terminated = False
+        self.reason = ''
+        _, self._y, self._wr = evaluate(self.md, self._xs, self._u)
+        return self.result()
+
+    def step(self, u=None, n=1):
+        """
+        Advance ``n`` physics steps holding command ``u`` (8; the last command when None).
+
+        Raises :class:`InputError` on a bad command (the state is left untouched). After a
+        termination (non-finite state, runway excursion) further steps do nothing until
+        :meth:`reset`.
+
+        """
+        if u is not None:
+            self._u = validate_input(u)
+        if self.terminated:
+            return self.result()
+        n = int(n)
+        if n < 1:
+            raise ValueError(f'n must be >= 1, got {n}')
+        before = self._xs.copy()
+        ok = rk4_steps(self._xs, self._u, n * self.substeps, self.dt / self.substeps,
+                       *self.md.args, self._y, self._wr)
+        if not ok:
+            self._xs = before
+            self.terminated = True
+            self.reason = ('non-finite state (physics diverged); '
+                           'state held at the last finite value')
+            _, self._y, self._wr = evaluate(self.md, self._xs, self._u)
+        else:
+            self._steps += n
+            if abs(self._xs[X.Y_E]) > self.runway_half_width:
+                self.terminated = True
+                self.reason = f'runway excursion: |y_e| > {self.runway_half_width} m'
+        return self.result()
