@@ -1,6 +1,73 @@
-"""Command-line interface."""
+"""
+The ``ground-sim`` command line.
+
+Each sub-command lives in its own module under ``ground_sim.commands`` with two functions,
+``add_parser(subparsers)`` and ``run(args) -> int``. Output is human-readable by default and
+JSON with SI keys on ``--json`` (angles also in degrees where the key says ``_deg``).
+"""
+
+import argparse
+import importlib
+import json
+import sys
+
+import numpy as np
+
+#: sub-command modules under ground_sim.commands, in the order of ``--help``
+COMMANDS = ('equilibrium', 'takeoff')
+
+
+class CommandError(Exception):
+    """A sub-command failed in a way the user can act on; printed without a traceback."""
+
+
+def to_jsonable(obj):
+    """Convert numpy scalars/arrays (and nested containers) to plain JSON types."""
+    if isinstance(obj, dict):
+        return {str(k): to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [to_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return to_jsonable(obj.tolist())
+    if isinstance(obj, (np.floating, float)):
+        v = float(obj)
+        return v if np.isfinite(v) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    return obj
+
+
+def print_json(obj):
+    """Print ``obj`` as indented JSON on stdout."""
+    print(json.dumps(to_jsonable(obj), indent=2))
+
+
+def build_parser():
+    """Build the argument parser with every sub-command."""
+    parser = argparse.ArgumentParser(
+        prog='ground-sim',
+        description='Takeoff simulator for on-ground fly-by-wire control-law design.')
+    sub = parser.add_subparsers(dest='command', required=True)
+    for name in COMMANDS:
+        importlib.import_module(f'ground_sim.commands.{name}').add_parser(sub)
+    return parser
 
 
 def main(argv=None):
-    """Run the CLI."""
-    print('hello')
+    """Entry point of the ``ground-sim`` console script; returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except CommandError as exc:
+        print(f'ground-sim {args.command}: error: {exc}', file=sys.stderr)
+        return 2
+    except (ValueError, FileNotFoundError, RuntimeError) as exc:
+        print(f'ground-sim {args.command}: error: {type(exc).__name__}: {exc}', file=sys.stderr)
+        return 2
+
+
+if __name__ == '__main__':
+    sys.exit(main())

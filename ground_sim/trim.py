@@ -193,7 +193,7 @@ def _default_scale(name, weight):
     return 1.0
 
 
-def trim(spec, aircraft=None, md=None, tol=1e-6, max_nfev=400):
+def trim(spec, aircraft=None, md=None, tol=1e-6, max_nfev=400, restarts=6):
     """
     Solve ``spec`` for an operating point.
 
@@ -207,6 +207,10 @@ def trim(spec, aircraft=None, md=None, tol=1e-6, max_nfev=400):
     tol : float
         Tolerance on each constrained quantity, absolute, or relative to its scale
         (e.g. the weight for gear loads) [SI].
+    max_nfev : int
+        Evaluation budget of one solver run (per free variable without bounds).
+    restarts : int
+        Restarts from small offsets when a run stops at a kink of the gear model.
 
     Raises
     ------
@@ -260,14 +264,24 @@ def trim(spec, aircraft=None, md=None, tol=1e-6, max_nfev=400):
         return evaluate(z)[-1] / scale
 
     t0 = time.perf_counter()
+    z = z0
+    best = None
     if names:
         bounded = np.any(np.isfinite(lo)) or np.any(np.isfinite(hi))
-        sol = least_squares(fun, z0, bounds=(lo, hi), method='trf' if bounded else 'lm',
-                            x_scale='jac', xtol=1e-14, ftol=1e-14, gtol=1e-14,
-                            max_nfev=max_nfev * (1 if bounded else len(names) + 1))
-        z = sol.x
-    else:
-        z = z0
+        # Gear contact makes the residual non-smooth (e.g. a strut leaving its preload):
+        # a solver stuck at a kink is restarted from deterministic small offsets.
+        for k in range(restarts + 1):
+            start = z if k == 0 else np.clip(
+                z + 2e-3 * (-1) ** k * ((k + 1) // 2) * np.maximum(np.abs(z), 0.1), lo, hi)
+            sol = least_squares(fun, start, bounds=(lo, hi), method='trf' if bounded else 'lm',
+                                x_scale='jac', xtol=1e-14, ftol=1e-14, gtol=1e-14,
+                                max_nfev=max_nfev * (1 if bounded else len(names) + 1))
+            if best is None or sol.cost < best.cost:
+                best = sol
+            if np.max(np.abs(best.fun)) <= tol:
+                break
+            z = best.x
+        z = best.x
     x, u, dx, y, wr, r = evaluate(z)
     seconds = time.perf_counter() - t0
     residuals = dict(zip(res_names, r))
@@ -368,7 +382,7 @@ def takeoff_spec(case, aircraft, speed=None, theta=None, h_cg=None, gamma=0.0,
             scales={'clearance_nose': 1e-3}, **common)
     if case == 'ground_roll':
         th = 5.73 * DEG if theta is None else theta
-        x0[X.THETA], x0[X.Z_E] = th, -2.75 if z_guess is None else z_guess
+        x0[X.THETA], x0[X.Z_E] = th, -2.8 if z_guess is None else z_guess
         x0[X.U_B], x0[X.W_B] = v * math.cos(th), v * math.sin(th)
         return OperatingPointSpec(
             x0=x0, free_x=('z_e', 'u_b', 'w_b'), dx_targets={'q': 0.0, 'z_e': 0.0},

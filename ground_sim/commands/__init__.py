@@ -1,0 +1,1 @@
+"""Sub-commands of the ground-sim CLI (see ground_sim.cli)."""
