@@ -1,0 +1,229 @@
+"""
+Offline takeoff: brake release at full thrust, a scripted pilot rotating at V_R in direct law.
+
+The pilot model holds the stick neutral until V_R, then follows a pitch-attitude reference
+that ramps at ``rotation_rate`` towards ``target_pitch``, closing a PD loop on pitch
+attitude and rate with the elevator (a pilot flying the attitude, as the FCTM asks:
+"a smooth continuous rotation at VR"). Stops at 35 ft wheel height (the screen height) or at
+the time limit. Pure Python, no ROS: the ROS bring-up flies the same profile over topics.
+"""
+
+from dataclasses import dataclass
+from dataclasses import field
+import math
+
+import numpy as np
+
+from ground_sim.sim import Simulator
+from ground_sim.state import U
+from ground_sim.state import X
+from ground_sim.state import Y
+from ground_sim.trim import rotation_speed
+from ground_sim.units import DEG
+from ground_sim.units import FT
+
+SCREEN_HEIGHT = 35.0 * FT   # [m] wheel height that ends the takeoff
+
+#: time-history channels recorded by :func:`run_takeoff` (name -> unit)
+CHANNELS = {
+    't': 's', 'x_e': 'm', 'v_true': 'm/s', 'v_cal': 'm/s', 'theta': 'rad', 'q': 'rad/s',
+    'alpha': 'rad', 'delta_e': 'rad', 'delta_e_cmd': 'rad', 'load_nose': 'N',
+    'load_left': 'N', 'load_right': 'N', 'stroke_nose': 'm', 'stroke_left': 'm',
+    'stroke_right': 'm', 'h_cg': 'm', 'h_gear': 'm', 'tail_clearance': 'm', 'nz': '1',
+    'theta_ref': 'rad',
+}
+
+
+@dataclass(frozen=True)
+class PitchPilot:
+    """
+    Pilot model: elevator = -(k_theta (theta_ref - theta) + k_q (q_ref - q)) [rad].
+
+    Gains in rad of elevator per rad [-] and per rad/s [s]. Elevator positive is nose down,
+    hence the minus sign.
+
+    """
+
+    k_theta: float = 3.0
+    k_q: float = 1.5
+
+    def elevator(self, theta, q, theta_ref, q_ref):
+        """Elevator command [rad] for attitude/rate [rad, rad/s] and their references."""
+        return -(self.k_theta * (theta_ref - theta) + self.k_q * (q_ref - q))
+
+
+@dataclass
+class TakeoffResult:
+    """Events (time [s], distance [m], speed [m/s]) and the recorded time histories."""
+
+    events: dict
+    summary: dict
+    history: dict = field(repr=False)
+    reason: str = ''
+
+
+def _event(sim, y):
+    return {'t_s': sim.t, 'x_m': float(sim.x[X.X_E]), 'v_true_mps': float(y[Y.V_TRUE]),
+            'v_cal_kt': float(y[Y.V_CAL] / (1852.0 / 3600.0))}
+
+
+def run_takeoff(aircraft=None, rotation_rate=2.5 * DEG, target_pitch=8.0 * DEG, vr=None,
+                dt=1e-3, t_max=90.0, record_every=10, pilot=PitchPilot(), sim=None):
+    """
+    Fly the scripted takeoff and return a :class:`TakeoffResult`.
+
+    Parameters
+    ----------
+    aircraft : Aircraft, optional
+    rotation_rate : float
+        Pitch-attitude reference rate during rotation [rad/s].
+    target_pitch : float
+        Attitude the reference ramps to [rad].
+    vr : float, optional
+        Rotation speed [m/s]; paper Eq. 15 from the aircraft data by default.
+    dt : float
+        Physics step [s].
+    t_max : float
+        Time limit [s].
+    record_every : int
+        Record one sample every this many physics steps.
+    sim : Simulator, optional
+        Use this simulator (reset at rest) instead of building one.
+
+    """
+    sim = sim or Simulator(aircraft, dt=dt)
+    ac = sim.aircraft
+    sim.reset()
+    vr = rotation_speed(ac) if vr is None else vr
+    u = np.zeros(8)
+    u[U.THROTTLE_L] = u[U.THROTTLE_R] = 1.0
+    u[U.DELTA_IH] = ac.actuators.stabilizer_takeoff
+    hist = {k: [] for k in CHANNELS}
+    events = {}
+    t_rot = None
+    theta0 = 0.0
+    max_pitch = -math.inf
+    min_tail = math.inf
+    strike = False
+    n = 0
+    while sim.t < t_max:
+        y = sim._y
+        x = sim._xs
+        theta, q = x[X.THETA], x[X.Q]
+        if t_rot is None and y[Y.V_TRUE] >= vr:
+            t_rot = sim.t
+            theta0 = theta
+            events['v_r'] = _event(sim, y)
+        theta_ref = q_ref = 0.0
+        if t_rot is not None:
+            theta_ref = min(theta0 + rotation_rate * (sim.t - t_rot), target_pitch)
+            q_ref = rotation_rate if theta_ref < target_pitch else 0.0
+            u[U.DELTA_E] = pilot.elevator(theta, q, theta_ref, q_ref)
+        if t_rot is not None and 'nose_wheel_liftoff' not in events and y[Y.LOAD_NOSE] <= 0.0:
+            events['nose_wheel_liftoff'] = _event(sim, y)
+        if ('nose_wheel_liftoff' in events and 'main_gear_liftoff' not in events
+                and y[Y.LOAD_LEFT] <= 0.0 and y[Y.LOAD_RIGHT] <= 0.0):
+            events['main_gear_liftoff'] = _event(sim, y)
+        if t_rot is not None:
+            max_pitch = max(max_pitch, theta)
+            min_tail = min(min_tail, y[Y.TAIL_CLEARANCE])
+        strike = strike or y[Y.TAIL_STRIKE] > 0.0
+        if n % record_every == 0:
+            for k in CHANNELS:
+                hist[k].append(_channel(k, sim, u, theta_ref))
+        if y[Y.H_GEAR] >= SCREEN_HEIGHT and 'main_gear_liftoff' in events:
+            events['screen_35ft'] = _event(sim, y)
+            break
+        res = sim.step(u)
+        if res.terminated:
+            break
+        n += 1
+    history = {k: np.asarray(v) for k, v in hist.items()}
+    summary = {
+        'rotation_rate_deg_s': rotation_rate / DEG, 'target_pitch_deg': target_pitch / DEG,
+        'v_r_mps': vr, 'max_pitch_deg': max_pitch / DEG if t_rot is not None else None,
+        'min_tail_clearance_m': min_tail if t_rot is not None else None,
+        'tail_strike': bool(strike), 'completed': 'screen_35ft' in events,
+    }
+    if 'v_r' in events and 'main_gear_liftoff' in events:
+        summary['liftoff_after_v_r_s'] = events['main_gear_liftoff']['t_s'] - events['v_r']['t_s']
+    return TakeoffResult(events, summary, history, sim.reason or
+                         ('' if 'screen_35ft' in events else 'time limit'))
+
+
+def _channel(name, sim, u, theta_ref):
+    x = sim._xs
+    y = sim._y
+    if name == 't':
+        return sim.t
+    if name in ('x_e', 'theta', 'q'):
+        return x[X[name.upper()]]
+    if name == 'delta_e':
+        return x[12]
+    if name == 'delta_e_cmd':
+        return u[U.DELTA_E]
+    if name == 'theta_ref':
+        return theta_ref
+    return y[Y[name.upper()]]
+
+
+def plot_takeoff(result, out_dir):
+    """
+    Write PNG time histories of a takeoff to ``out_dir``; return the list of paths.
+
+    One figure ``takeoff.png`` with speed, pitch and alpha, elevator, gear loads, heights and
+    tail clearance, with the events marked (degrees and kt at this edge).
+
+    """
+    import os
+
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    os.makedirs(out_dir, exist_ok=True)
+    h = result.history
+    t = h['t']
+    fig, axes = plt.subplots(3, 2, figsize=(13, 10), sharex=True)
+    ax = axes[0, 0]
+    ax.plot(t, h['v_true'] / (1852.0 / 3600.0), label='TAS')
+    ax.plot(t, h['v_cal'] / (1852.0 / 3600.0), '--', label='CAS')
+    ax.set_ylabel('airspeed [kt]')
+    ax = axes[0, 1]
+    ax.plot(t, h['theta'] / DEG, label='pitch θ')
+    ax.plot(t, h['theta_ref'] / DEG, ':', label='pilot reference')
+    ax.plot(t, h['alpha'] / DEG, label='α')
+    ax.set_ylabel('angle [deg]')
+    ax = axes[1, 0]
+    ax.plot(t, h['delta_e'] / DEG, label='elevator (actual)')
+    ax.plot(t, h['delta_e_cmd'] / DEG, ':', label='elevator command')
+    ax.set_ylabel('elevator [deg] (+ = nose down)')
+    ax = axes[1, 1]
+    for k, lab in (('load_nose', 'nose'), ('load_left', 'left main'),
+                   ('load_right', 'right main')):
+        ax.plot(t, h[k] / 1e3, label=lab)
+    ax.set_ylabel('gear normal load [kN]')
+    ax = axes[2, 0]
+    ax.plot(t, h['h_cg'], label='CG height')
+    ax.plot(t, h['h_gear'], label='wheel height')
+    ax.axhline(SCREEN_HEIGHT, color='gray', lw=0.8, ls='--', label='35 ft')
+    ax.set_ylabel('height [m]')
+    ax.set_xlabel('time [s]')
+    ax = axes[2, 1]
+    ax.plot(t, h['tail_clearance'], label='tail clearance')
+    ax.axhline(0.0, color='red', lw=0.8)
+    ax.set_ylabel('tail clearance [m]')
+    ax.set_xlabel('time [s]')
+    for ax in axes.flat:
+        for name, ev in result.events.items():
+            ax.axvline(ev['t_s'], color='k', lw=0.5, alpha=0.4)
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc='best', fontsize=8)
+    marks = ', '.join(f'{k} {v["t_s"]:.1f} s' for k, v in result.events.items())
+    fig.suptitle(f'Takeoff, rotation {result.summary["rotation_rate_deg_s"]:.1f} deg/s to '
+                 f'{result.summary["target_pitch_deg"]:.1f} deg  ({marks})', fontsize=10)
+    fig.tight_layout()
+    path = os.path.join(out_dir, 'takeoff.png')
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]

@@ -1,0 +1,54 @@
+"""The ground-sim CLI: equilibrium and takeoff, JSON output and bad arguments."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from ground_sim.cli import main
+
+
+def _json(capsys, argv):
+    assert main(argv) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_equilibrium_json(capsys):
+    out = _json(capsys, ['equilibrium', '--json'])
+    assert out['sum_of_loads_over_weight'] == pytest.approx(1.0, abs=5e-3)
+    nose = out['gear']['nose']
+    # idle thrust and the brake reaction below the CG move ~1 % of the nose load
+    assert nose['share'] == pytest.approx(nose['share_from_geometry'], rel=0.03)
+    assert 0.25 < out['gear']['left_main']['stroke_m'] < 0.34
+    assert out['cg_height_m'] == pytest.approx(2.50, abs=0.02)
+
+
+def test_takeoff_json_and_plot(capsys, tmp_path):
+    out = _json(capsys, ['takeoff', '--json', '--plot', str(tmp_path)])
+    ev = out['events']
+    assert list(ev) == ['v_r', 'nose_wheel_liftoff', 'main_gear_liftoff', 'screen_35ft']
+    assert ev['v_r']['v_true_mps'] == pytest.approx(80.81, abs=0.1)
+    # FCTM: lift-off 3-4 s after V_R at 2-3 deg/s; paper-class data: within 3-5 s
+    assert 3.0 <= out['summary']['liftoff_after_v_r_s'] <= 5.0
+    assert out['summary']['tail_strike'] is False
+    assert out['summary']['min_tail_clearance_m'] > 0.3
+    png = tmp_path / 'takeoff.png'
+    assert png.stat().st_size > 20000
+    assert png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+
+
+@pytest.mark.parametrize('argv', [['takeoff', '--rotation-rate', '0'],
+                                  ['takeoff', '--target-pitch', '45'],
+                                  ['equilibrium', '--aircraft', '/nonexistent.yaml']])
+def test_bad_arguments_exit_2_with_message(argv, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert 'error' in err and 'Traceback' not in err
+
+
+def test_console_script_runs():
+    r = subprocess.run([sys.executable, '-m', 'ground_sim.cli', 'equilibrium', '--json'],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)['weight_N'] == pytest.approx(79016.0 * 9.80665)
