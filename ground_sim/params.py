@@ -410,12 +410,14 @@ def load_aircraft(path=None):
         raise AircraftDataError(f'{path}: {exc}') from None
 
 
-def with_cg_shift(ac, dx_cg, mass=None):
+def with_cg_shift(ac, dx_cg, mass=None, stabilizer=None):
     """
     Return a copy of ``ac`` with the CG moved forward by ``dx_cg`` [m] and optional new mass [kg].
 
     All body-frame positions (gear, engines, tail, aero reference) are relative to the CG,
     so a CG move forward by dx shifts them all by -dx. Inertias are scaled with mass.
+    ``stabilizer`` [rad] replaces the take-off stabilizer setting (see
+    ``ground_sim.trim.takeoff_stabilizer``).
     """
     def sx(p):
         return (p[0] - dx_cg, p[1], p[2])
@@ -436,6 +438,8 @@ def with_cg_shift(ac, dx_cg, mass=None):
     k = new_mass / ac.mass
     inertia = replace(ac.inertia, Ixx=ac.inertia.Ixx * k, Iyy=ac.inertia.Iyy * k,
                       Izz=ac.inertia.Izz * k, Ixz=ac.inertia.Ixz * k)
+    act = ac.actuators if stabilizer is None else replace(ac.actuators,
+                                                          stabilizer_takeoff=float(stabilizer))
     return replace(ac, mass=new_mass, inertia=inertia, landing_gear=gear, geometry=geo,
-                   engines=eng,
+                   engines=eng, actuators=act,
                    name=f'{ac.name} (cg {geo.cg_frac_mac:.2f} mac, {new_mass:.0f} kg)')

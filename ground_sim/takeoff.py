@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 
+from ground_sim.control_laws import LawInputs
 from ground_sim.sim import Simulator
 from ground_sim.state import U
 from ground_sim.state import X
@@ -30,7 +31,7 @@ CHANNELS = {
     'alpha': 'rad', 'delta_e': 'rad', 'delta_e_cmd': 'rad', 'load_nose': 'N',
     'load_left': 'N', 'load_right': 'N', 'stroke_nose': 'm', 'stroke_left': 'm',
     'stroke_right': 'm', 'h_cg': 'm', 'h_gear': 'm', 'tail_clearance': 'm', 'nz': '1',
-    'theta_ref': 'rad',
+    'theta_ref': 'rad', 'theta_limit': 'rad', 'protection_active': '1',
 }
 
 
@@ -67,8 +68,22 @@ def _event(sim, y):
             'v_cal_kt': float(y[Y.V_CAL] / (1852.0 / 3600.0))}
 
 
+def fbw_stick(theta, rotation_rate, target_pitch, q_max, full_aft=False, k_theta=1.0):
+    """
+    Pilot stick [-1, 1] for a fly-by-wire rotation: ask ``rotation_rate`` [rad/s], easing
+    off proportionally (``k_theta`` [1/s]) as the attitude nears ``target_pitch`` [rad];
+    ``full_aft`` holds the stick fully back (abusive rotation).
+
+    """
+    if full_aft:
+        return 1.0
+    q_des = min(rotation_rate, k_theta * (target_pitch - theta))
+    return min(max(q_des / q_max, -1.0), 1.0)
+
+
 def run_takeoff(aircraft=None, rotation_rate=2.5 * DEG, target_pitch=8.0 * DEG, vr=None,
-                dt=1e-3, t_max=90.0, record_every=10, pilot=PitchPilot(), sim=None):
+                dt=1e-3, t_max=90.0, record_every=10, pilot=PitchPilot(), sim=None, law=None,
+                full_aft=False):
     """
     Fly the scripted takeoff and return a :class:`TakeoffResult`.
 
@@ -89,6 +104,12 @@ def run_takeoff(aircraft=None, rotation_rate=2.5 * DEG, target_pitch=8.0 * DEG, 
         Record one sample every this many physics steps.
     sim : Simulator, optional
         Use this simulator (reset at rest) instead of building one.
+    law : ground_sim.control_laws.PitchLaw, optional
+        Fly by wire: the pilot moves the stick (:func:`fbw_stick`) and the law commands the
+        elevator at its own rate (zero-order hold); direct law with :class:`PitchPilot`
+        when None.
+    full_aft : bool
+        With ``law``: hold full aft stick from V_R (abusive rotation).
 
     """
     sim = sim or Simulator(aircraft, dt=dt)
@@ -99,13 +120,18 @@ def run_takeoff(aircraft=None, rotation_rate=2.5 * DEG, target_pitch=8.0 * DEG, 
     u[U.THROTTLE_L] = u[U.THROTTLE_R] = 1.0
     u[U.DELTA_IH] = ac.actuators.stabilizer_takeoff
     hist = {k: [] for k in CHANNELS}
+    law_state = {'theta_limit': math.nan, 'protection_active': 0.0}
     events = {}
     t_rot = None
     theta0 = 0.0
     max_pitch = -math.inf
     min_tail = math.inf
     strike = False
+    protection = False
     n = 0
+    if law is not None:
+        law.reset()
+        law_every = max(1, int(round(1.0 / (law.config.rate_hz * sim.dt))))
     while sim.t < t_max:
         y = sim._y
         x = sim._xs
@@ -118,7 +144,19 @@ def run_takeoff(aircraft=None, rotation_rate=2.5 * DEG, target_pitch=8.0 * DEG, 
         if t_rot is not None:
             theta_ref = min(theta0 + rotation_rate * (sim.t - t_rot), target_pitch)
             q_ref = rotation_rate if theta_ref < target_pitch else 0.0
+        if law is None and t_rot is not None:
             u[U.DELTA_E] = pilot.elevator(theta, q, theta_ref, q_ref)
+        elif law is not None and n % law_every == 0:
+            stick = 0.0 if t_rot is None else fbw_stick(theta, rotation_rate, target_pitch,
+                                                        law.config.q_max, full_aft)
+            out = law.step(LawInputs(
+                stick=stick, q=q, theta=theta, wow_nose=y[Y.WOW_NOSE] > 0.0,
+                wow_main=(y[Y.WOW_LEFT] > 0.0 or y[Y.WOW_RIGHT] > 0.0),
+                main_stroke=0.5 * (y[Y.STROKE_LEFT] + y[Y.STROKE_RIGHT]), h_gear=y[Y.H_GEAR]))
+            u[U.DELTA_E] = out.elevator
+            protection = protection or out.protection_active
+            law_state['theta_limit'] = out.theta_limit
+            law_state['protection_active'] = float(out.protection_active)
         if t_rot is not None and 'nose_wheel_liftoff' not in events and y[Y.LOAD_NOSE] <= 0.0:
             events['nose_wheel_liftoff'] = _event(sim, y)
         if ('nose_wheel_liftoff' in events and 'main_gear_liftoff' not in events
@@ -130,7 +168,8 @@ def run_takeoff(aircraft=None, rotation_rate=2.5 * DEG, target_pitch=8.0 * DEG, 
         strike = strike or y[Y.TAIL_STRIKE] > 0.0
         if n % record_every == 0:
             for k in CHANNELS:
-                hist[k].append(_channel(k, sim, u, theta_ref))
+                hist[k].append(law_state[k] if k in law_state else
+                               _channel(k, sim, u, theta_ref))
         if y[Y.H_GEAR] >= SCREEN_HEIGHT and 'main_gear_liftoff' in events:
             events['screen_35ft'] = _event(sim, y)
             break
@@ -144,6 +183,8 @@ def run_takeoff(aircraft=None, rotation_rate=2.5 * DEG, target_pitch=8.0 * DEG, 
         'v_r_mps': vr, 'max_pitch_deg': max_pitch / DEG if t_rot is not None else None,
         'min_tail_clearance_m': min_tail if t_rot is not None else None,
         'tail_strike': bool(strike), 'completed': 'screen_35ft' in events,
+        'control': 'direct law' if law is None else 'fbw pitch law',
+        'protection_was_active': bool(protection),
     }
     if 'v_r' in events and 'main_gear_liftoff' in events:
         summary['liftoff_after_v_r_s'] = events['main_gear_liftoff']['t_s'] - events['v_r']['t_s']
@@ -193,6 +234,8 @@ def plot_takeoff(result, out_dir):
     ax.plot(t, h['theta'] / DEG, label='pitch θ')
     ax.plot(t, h['theta_ref'] / DEG, ':', label='pilot reference')
     ax.plot(t, h['alpha'] / DEG, label='α')
+    if np.any(np.isfinite(h['theta_limit'])):
+        ax.plot(t, h['theta_limit'] / DEG, 'r--', lw=0.9, label='tail-strike limit')
     ax.set_ylabel('angle [deg]')
     ax = axes[1, 0]
     ax.plot(t, h['delta_e'] / DEG, label='elevator (actual)')

@@ -432,3 +432,22 @@ def ground_roll_family(aircraft=None, md=None, theta=5.73 * DEG, z_guesses=None,
         if all(abs(op.x[X.Z_E] - f.x[X.Z_E]) > 1e-4 for f in found):
             found.append(op)
     return found
+
+
+def takeoff_stabilizer(aircraft, delta_e=-6.87 * DEG, md=None):
+    """
+    Stabilizer setting [rad] that puts the nose-wheel lift-off at V_R at elevator ``delta_e``.
+
+    The aircraft file's setting is for its own CG; for another CG of the envelope this gives
+    the equivalent setting (what a crew's trim card does), by trimming ``nose_wheel_liftoff``
+    with the elevator fixed and the stabilizer free.
+
+    """
+    spec = takeoff_spec('nose_wheel_liftoff', aircraft)
+    spec.u0[U.DELTA_E] = delta_e
+    lim = aircraft.actuators.stabilizer_limits
+    spec = OperatingPointSpec(x0=spec.x0, u0=spec.u0, free_x=spec.free_x, free_u=('delta_ih',),
+                              dx_targets=spec.dx_targets, y_targets=spec.y_targets,
+                              bounds={'delta_ih': lim}, scales=spec.scales,
+                              name='takeoff_stabilizer')
+    return float(trim(spec, aircraft, md).u[U.DELTA_IH])

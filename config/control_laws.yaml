@@ -1,0 +1,17 @@
+# Pitch control law (ground_sim.control_laws.PitchLawConfig), SI units and rad.
+# Gains: see `ground-sim design-sas`, which checks the margins on the linear models.
+pitch_law:
+  rate_hz: 100.0             # Hz control rate
+  q_max: 0.1745              # rad/s pitch-rate demand at full aft stick (10 deg/s)
+  k_ff: 1.2                  # s elevator feed-forward per rad/s of demand
+  k_q: 2.0                   # s elevator per rad/s of pitch-rate error
+  k_i: 1.5                   # 1 elevator per rad of integrated pitch-rate error
+  elevator_trim: 0.0         # rad
+  elevator_min: -0.4363      # rad (-25 deg)
+  elevator_max: 0.3491       # rad (+20 deg)
+  sas_enabled: true
+  protection_enabled: true
+  margin: 0.0175             # rad tail-strike margin (1 deg)
+  t_anticipation: 0.6        # s
+  protection_off_height: 10.0   # m wheel height
+  wow_debounce: 0.1          # s

@@ -1,0 +1,114 @@
+"""Pitch law and tail-strike protection: unit behaviour and nonlinear closed-loop takeoffs."""
+
+from dataclasses import replace
+import math
+
+import numpy as np
+import pytest
+
+from ground_sim.control_laws import LawInputs
+from ground_sim.control_laws import load_pitch_law_config
+from ground_sim.control_laws import PitchLaw
+from ground_sim.control_laws import PitchLawConfig
+from ground_sim.control_laws import TailGeometry
+from ground_sim.params import load_aircraft
+from ground_sim.params import with_cg_shift
+from ground_sim.takeoff import run_takeoff
+from ground_sim.trim import takeoff_stabilizer
+from ground_sim.units import DEG
+
+AC = load_aircraft()
+CFG = load_pitch_law_config()
+
+
+def test_yaml_equals_dataclass_defaults():
+    assert CFG == PitchLawConfig()
+
+
+def test_strike_attitude_matches_fctm_geometry():
+    g = TailGeometry.from_aircraft(AC)
+    # aircraft_data 3.10: 11.0 deg with struts and tires extended, ~9.2 deg at static
+    assert g.strike_attitude(0.0) / DEG == pytest.approx(11.0, abs=0.05)
+    assert g.strike_attitude(0.295, 0.085) / DEG == pytest.approx(9.2, abs=0.1)
+    # height adds clearance: the limit grows once airborne
+    assert g.strike_attitude(0.0, 0.0, 1.0) > g.strike_attitude(0.0)
+
+
+def test_mode_logic_debounce_and_integrator_frozen_on_ground():
+    law = PitchLaw(CFG, TailGeometry.from_aircraft(AC))
+    on_ground = LawInputs(stick=0.5, q=0.0, wow_nose=True, wow_main=True)
+    for _ in range(50):
+        out = law.step(on_ground)
+    assert out.mode == 'ground' and out.integrator == 0.0
+    rot = replace(on_ground, wow_nose=False)
+    modes = [law.step(rot).mode for _ in range(12)]
+    n_debounce = round(CFG.wow_debounce * CFG.rate_hz)
+    assert modes[n_debounce - 2] == 'ground' and modes[n_debounce] == 'rotation'
+    # one-sample glitch of weight on wheels does not change the mode
+    law.step(replace(rot, wow_main=False))
+    assert law.step(rot).mode == 'rotation'
+
+
+def test_anti_windup_stops_integrating_at_the_elevator_limit():
+    law = PitchLaw(CFG, TailGeometry.from_aircraft(AC))
+    inp = LawInputs(stick=1.0, q=-0.5, theta=0.0, wow_nose=False, wow_main=True, h_gear=0.0)
+    outs = [law.step(inp) for _ in range(300)]
+    assert outs[-1].saturated and outs[-1].elevator == CFG.elevator_min
+    assert outs[-1].integrator == pytest.approx(outs[-50].integrator)
+
+
+def test_protection_limits_rate_demand_near_the_limit():
+    law = PitchLaw(CFG, TailGeometry.from_aircraft(AC))
+    lim = TailGeometry.from_aircraft(AC).strike_attitude(0.2) - CFG.margin
+    out = law.step(LawInputs(stick=1.0, theta=lim - 0.01, wow_nose=False, main_stroke=0.2))
+    assert out.protection_active
+    assert out.q_cmd == pytest.approx(0.01 / CFG.t_anticipation)
+    off = PitchLaw(replace(CFG, protection_enabled=False), TailGeometry.from_aircraft(AC))
+    out = off.step(LawInputs(stick=1.0, theta=lim - 0.01, wow_nose=False, main_stroke=0.2))
+    assert not out.protection_active and out.q_cmd == pytest.approx(CFG.q_max)
+
+
+def test_nan_stick_gives_neutral_demand():
+    law = PitchLaw(CFG, TailGeometry.from_aircraft(AC))
+    out = law.step(LawInputs(stick=math.nan))
+    assert out.q_cmd_pilot == 0.0 and math.isfinite(out.elevator)
+
+
+def _fly(ac, full_aft, protection=True):
+    law = PitchLaw(replace(CFG, protection_enabled=protection), TailGeometry.from_aircraft(ac))
+    return run_takeoff(ac, law=law, full_aft=full_aft, t_max=70.0)
+
+
+def _fwd_cg():
+    """Forward CG (12 % MAC) at MTOW with its own take-off stabilizer setting."""
+    fwd = with_cg_shift(AC, 0.21 * AC.geometry.cbar)
+    return with_cg_shift(AC, 0.21 * AC.geometry.cbar, stabilizer=takeoff_stabilizer(fwd))
+
+
+ENVELOPE = {'aft_cg_mtow': AC, 'fwd_cg_mtow': _fwd_cg()}
+
+
+@pytest.mark.parametrize('name', sorted(ENVELOPE))
+def test_normal_rotation_with_the_law(name):
+    r = _fly(ENVELOPE[name], full_aft=False)
+    s = r.summary
+    assert 3.0 <= s['liftoff_after_v_r_s'] <= 5.0
+    assert s['max_pitch_deg'] <= 8.0 + 1.0
+    assert not s['protection_was_active'] and not s['tail_strike']
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('name', sorted(ENVELOPE))
+def test_abusive_rotation_protection_prevents_tail_strike(name):
+    ac = ENVELOPE[name]
+    prot = _fly(ac, full_aft=True)
+    h = prot.history
+    assert not prot.summary['tail_strike']
+    assert prot.summary['min_tail_clearance_m'] > 0.1
+    assert prot.summary['protection_was_active']
+    active = h['h_gear'] < CFG.protection_off_height
+    # pitch stays below the protection's limit while it is engaged (1 sample of lag)
+    assert np.all(h['theta'][active] <= h['theta_limit'][active] + 0.2 * DEG)
+    bare = _fly(ac, full_aft=True, protection=False)
+    assert bare.summary['tail_strike'], bare.summary
+    assert bare.summary['min_tail_clearance_m'] <= 0.0
