@@ -14,13 +14,26 @@ downwash reduction ``dCm_GE / Cmih`` (rad), by :func:`ground_effect`.
 
 import math
 
-import numpy as np
-
 from ground_sim.model._jit import jit
 from ground_sim.model.layout import P_CLA
 from ground_sim.model.layout import P_CMIH
 
 CL_SOFT_WIDTH = 0.1   # [-] width of the smooth approach of CL to CLmax
+
+
+@jit
+def interp(x, xs, ys):
+    """Linear interpolation of the table (xs, ys) at scalar x, held constant outside it."""
+    n = xs.shape[0]
+    if x <= xs[0]:
+        return ys[0]
+    if x >= xs[n - 1]:
+        return ys[n - 1]
+    i = 1
+    while xs[i] < x:
+        i += 1
+    f = (x - xs[i - 1]) / (xs[i] - xs[i - 1])
+    return ys[i - 1] + f * (ys[i] - ys[i - 1])
 
 
 @jit
@@ -36,8 +49,10 @@ def ground_effect(alpha, h_gear, b, k_hb, k_val, alpha_tab, dcl_tab, dcm_tab):
     hb = h_gear / b
     if hb < 0.0:
         hb = 0.0
-    k = np.interp(hb, k_hb, k_val)
-    return k, k * np.interp(alpha, alpha_tab, dcl_tab), k * np.interp(alpha, alpha_tab, dcm_tab)
+    k = interp(hb, k_hb, k_val)
+    if k == 0.0:
+        return 0.0, 0.0, 0.0
+    return k, k * interp(alpha, alpha_tab, dcl_tab), k * interp(alpha, alpha_tab, dcm_tab)
 
 
 @jit

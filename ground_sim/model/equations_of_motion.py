@@ -31,6 +31,7 @@ from ground_sim.model.aero import ground_effect
 from ground_sim.model.aero import induced_drag_factor
 from ground_sim.model.aero import lift_curve
 from ground_sim.model.atmosphere import calibrated_airspeed
+from ground_sim.model.atmosphere import G_ISA
 from ground_sim.model.atmosphere import isa
 from ground_sim.model.atmosphere import P0_ISA
 from ground_sim.model.engine import thrust_fraction_command
@@ -190,14 +191,6 @@ def model(xs, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, dxs, y, wr):
     m = P[P_MASS]
     g = P[P_GRAV]
     c = body_to_ned(phi, theta, psi)
-    vel = np.empty(3)
-    vel[0] = ub
-    vel[1] = vb
-    vel[2] = wb
-    rates = np.empty(3)
-    rates[0] = p
-    rates[1] = q
-    rates[2] = r
     fm = np.zeros(6)
     for i in range(4):
         for j in range(6):
@@ -229,9 +222,9 @@ def model(xs, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, dxs, y, wr):
 
     # ---------------- landing gear (needed first: wheel height drives the ground effect)
     h_gear = 1e9
-    n_total = 0.0
     for i in range(3):
-        s, s_dot, n_load, f_strut, delta, r_roll, d0 = strut_state(G, i, c, z_e, vel, rates)
+        s, s_dot, n_load, f_strut, delta, r_roll, d0 = strut_state(G, i, c, z_e, ub, vb, wb,
+                                                                   p, q, r)
         if -d0 < h_gear:
             h_gear = -d0
         y[17 + i] = s
@@ -242,7 +235,6 @@ def model(xs, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, dxs, y, wr):
         y[34 + i] = -d0
         if n_load <= 0.0 or P[P_GEAR_ON] == 0.0:
             continue
-        n_total += n_load
         # contact point, body: axle (stroked) plus rolling radius along earth-down
         rx = G[i, 0] + r_roll * c[2, 0]
         ry = G[i, 1] + r_roll * c[2, 1]
@@ -408,8 +400,9 @@ def model(xs, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, dxs, y, wr):
     y[2] = v_air
     y[3] = calibrated_airspeed(v_air, mach, pres)
     y[4] = h_cg
-    y[6] = -(fm[2]) / (m * g)
-    y[7] = fm[0] / (m * g)
+    # load factors in standard g (not the simulated g, which the tests may set to 0)
+    y[6] = -(fm[2]) / (m * G_ISA)
+    y[7] = fm[0] / (m * G_ISA)
     y[8] = math.asin(clamp(-dxs[5] / vin, -1.0, 1.0)) if vin > 1e-9 else 0.0
     y[9] = gs
     y[10] = h_gear

@@ -33,7 +33,6 @@ from ground_sim.model._jit import jit
 from ground_sim.model.layout import G_AA
 from ground_sim.model.layout import G_BRAKE
 from ground_sim.model.layout import G_CLIN
-from ground_sim.model.layout import G_CORN
 from ground_sim.model.layout import G_CT
 from ground_sim.model.layout import G_KH_C
 from ground_sim.model.layout import G_KH_R
@@ -82,6 +81,28 @@ def strut_damping(s_dot, f_air, kh_comp, kh_reb, c_lin, mu_seal):
 
 
 @jit
+def isothermal_stroke(d0, cz, kt, area, p0, v0):
+    """
+    Closed-form stroke [m] of the split F_a(s) cz = kt (d0 - s cz) for n = 1.
+
+    With the air volume w = V0 - A s the balance is the quadratic
+    (kt cz / A) w^2 + (kt d0 - kt cz V0 / A + A cz p_atm) w - A cz p0 V0 = 0, whose one
+    positive root is taken in its cancellation-free form. Exact for isothermal struts, the
+    starting point of Newton's method otherwise.
+
+    """
+    a = kt * cz / area
+    b = kt * d0 - kt * cz * v0 / area + area * cz * P_ATM
+    c = -area * cz * p0 * v0
+    sq = math.sqrt(b * b - 4.0 * a * c)
+    if b >= 0.0:
+        w = 2.0 * c / (-b - sq)
+    else:
+        w = (sq - b) / (2.0 * a)
+    return (v0 - w) / area
+
+
+@jit
 def solve_stroke(d0, cz, kt, area, p0, v0, n, s_max):
     """
     Quasi-static stroke [m] splitting the interference d0 [m] between strut and tire.
@@ -98,7 +119,11 @@ def solve_stroke(d0, cz, kt, area, p0, v0, n, s_max):
         return s_max, fm, km, 2
     lo = 0.0
     hi = s_max
-    s = min(max(d0 / cz * 0.5, 0.0), s_max)
+    s = isothermal_stroke(d0, cz, kt, area, p0, v0)
+    if n == 1.0:
+        f, k = air_spring(s, area, p0, v0, n)
+        return s, f, k, 1
+    s = min(max(s, 0.0), s_max)
     f = f0
     k = k0
     for _ in range(60):
@@ -121,12 +146,12 @@ def solve_stroke(d0, cz, kt, area, p0, v0, n, s_max):
 
 
 @jit
-def strut_state(G, i, c, z_e, vb, wb):
+def strut_state(G, i, c, z_e, ub, vb, wb, p, q, r):
     """
     Stroke, loads and contact geometry of strut ``i``.
 
-    ``c`` is the body-to-NED rotation (3x3), ``z_e`` [m] the CG down position, ``vb`` [m/s]
-    and ``wb`` [rad/s] body velocity and rate. Returns (s, s_dot, N, strut force, delta,
+    ``c`` is the body-to-NED rotation (3x3), ``z_e`` [m] the CG down position, (ub, vb, wb)
+    [m/s] and (p, q, r) [rad/s] body velocity and rate. Returns (s, s_dot, N, strut force, delta,
     rolling radius, d0) in [m, m/s, N, N, m, m, m]; N is the normal load on the runway.
 
     """
@@ -142,9 +167,9 @@ def strut_state(G, i, c, z_e, vb, wb):
     if d0 <= 0.0 or cz <= 0.1:
         return 0.0, 0.0, 0.0, 0.0, 0.0, r0, d0
     # downward velocity of the axle point at full extension
-    vx = vb[0] + wb[1] * rz - wb[2] * ry
-    vy = vb[1] + wb[2] * rx - wb[0] * rz
-    vz = vb[2] + wb[0] * ry - wb[1] * rx
+    vx = ub + q * rz - r * ry
+    vy = vb + r * rx - p * rz
+    vz = wb + p * ry - q * rx
     d0_dot = c[2, 0] * vx + c[2, 1] * vy + c[2, 2] * vz
     s, f_air, k_air, regime = solve_stroke(d0, cz, kt, G[i, G_AA], G[i, G_PA0], G[i, G_V0],
                                            G[i, G_NPOLY], G[i, G_SMAX])
@@ -195,9 +220,3 @@ def brake_input(G, i, brake_l, brake_r):
     if ch == 1.0:
         return brake_r
     return 0.0
-
-
-@jit
-def cornering(G, i):
-    """Cornering power [1/rad] of strut ``i``."""
-    return G[i, G_CORN]
