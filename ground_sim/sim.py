@@ -17,6 +17,7 @@ from ground_sim.model.equations_of_motion import N_XS
 from ground_sim.model.equations_of_motion import rk4_steps
 from ground_sim.model.engine import thrust_fraction_command
 from ground_sim.model.layout import N_W
+from ground_sim.model.layout import P_GEAR_ON
 from ground_sim.model.packing import pack
 from ground_sim.params import Aircraft
 from ground_sim.params import load_aircraft
@@ -208,11 +209,14 @@ class Simulator:
         Reset to rigid-body state ``x0`` (12) with command ``u0`` (8) at time ``t0`` [s].
 
         With ``x0`` None the aircraft starts at rest at the runway threshold, settled on its
-        gear with brakes on and idle thrust (:func:`ground_sim.trim.rest_on_runway`).
+        gear with brakes on and idle thrust (:func:`ground_sim.trim.rest_on_runway`), or at
+        the origin when the gear is switched off (``Simulator(gear=False)``, physics tests).
         Lags default to their steady state for ``u0``.
 
         """
-        if x0 is None:
+        if x0 is None and self.md.P[P_GEAR_ON] == 0.0:
+            x0 = np.zeros(N_X)   # no gear to rest on: start at the origin, at rest
+        elif x0 is None:
             from ground_sim.trim import rest_on_runway
             op = rest_on_runway(self.aircraft, md=self.md)
             x0, u_rest = op.x, op.u
