@@ -6,11 +6,12 @@ The model itself is stateless (``ground_sim.model.equations_of_motion.model``); 
 :class:`Simulator` is the one owner of time, state and the last command.
 """
 
-from dataclasses import dataclass
 import math
+from typing import NamedTuple
 
 import numpy as np
 
+from ground_sim.model._jit import jit
 from ground_sim.model.equations_of_motion import model
 from ground_sim.model.equations_of_motion import N_OUT
 from ground_sim.model.equations_of_motion import N_XS
@@ -32,6 +33,7 @@ from ground_sim.state import Y
 
 #: inputs that are fractions in [0, 1]; clamped there (documented clamp)
 UNIT_INPUTS = (U.BRAKE_L, U.BRAKE_R, U.THROTTLE_R, U.THROTTLE_L)
+assert tuple(int(i) for i in UNIT_INPUTS) == (0, 1, 6, 7)  # as hard-coded in _clean_input
 
 
 class InputError(ValueError):
@@ -49,12 +51,21 @@ def validate_input(u):
     arr = np.array(u, dtype=float).reshape(-1)
     if arr.shape != (N_U,):
         raise InputError(f'input must have {N_U} entries {INPUT_NAMES}, got {arr.size}')
-    bad = [INPUT_NAMES[i] for i in range(N_U) if not math.isfinite(arr[i])]
-    if bad:
+    if not _clean_input(arr):
+        bad = [INPUT_NAMES[i] for i in range(N_U) if not math.isfinite(arr[i])]
         raise InputError(f'non-finite input: {", ".join(bad)}')
-    for i in UNIT_INPUTS:
-        arr[i] = min(max(arr[i], 0.0), 1.0)
     return arr
+
+
+@jit
+def _clean_input(arr):
+    """Clamp the unit inputs of ``arr`` to [0, 1] in place; False if any entry is not finite."""
+    for i in range(arr.shape[0]):
+        if not math.isfinite(arr[i]):
+            return False
+    for i in (0, 1, 6, 7):   # brake_l, brake_r, throttle_r, throttle_l (UNIT_INPUTS)
+        arr[i] = min(max(arr[i], 0.0), 1.0)
+    return True
 
 
 def steady_lags(md, u):
@@ -99,10 +110,9 @@ def rigid_body(md, x, u):
     return dxs[:N_X], y, wr
 
 
-@dataclass(frozen=True)
-class StepResult:
+class StepResult(NamedTuple):
     """
-    What one call of :meth:`Simulator.step` returns.
+    What one call of :meth:`Simulator.step` returns (copies, safe to keep).
 
     ``x`` (12) rigid-body states, ``lag`` (6) actuator/engine states, ``y`` outputs
     (``state.Y``), ``wrenches`` (4, 6) gear/tail force and moment in body FRD, ``terminated``
@@ -200,8 +210,9 @@ class Simulator:
 
     def result(self):
         """Current :class:`StepResult`."""
-        return StepResult(self.t, self.x, self.lag, self.y, self.wrenches, self.terminated,
-                          self.reason)
+        xs = self._xs.copy()
+        return StepResult(self.t, xs[:N_X], xs[N_X:], self._y.copy(), self._wr.copy(),
+                          self.terminated, self.reason)
 
     # ------------------------------------------------------------------ reset / step
     def reset(self, x0=None, u0=None, lag0=None, t0=0.0):
