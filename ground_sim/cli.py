@@ -14,7 +14,7 @@ import sys
 import numpy as np
 
 #: sub-command modules under ground_sim.commands, in the order of ``--help``
-COMMANDS = ('equilibrium', 'takeoff')
+COMMANDS = ('equilibrium', 'takeoff', 'trim', 'linearize', 'analyze')
 
 
 class CommandError(Exception):

@@ -1,0 +1,176 @@
+"""
+Trim of the paper's takeoff cases (Section 5.1): convergence, hold in the simulator, Table 1.
+
+Every case is trimmed from the default guess of ``takeoff_spec``. The Simulator, started at
+the point with its lags at rest, must stay there. The takeoff cases are not equilibria:
+q_dot = z_dot = 0 and the vertical acceleration is zero, but the forward acceleration is
+free (full thrust, u_b_dot = 1.5-1.9 m/s^2). The speed then rises by about 2 m/s in 1 s,
+lift and pitching moment by about 5 % (2 a t / V), and q, theta and h drift by up to
+3.5e-3 rad/s, 1.2e-3 rad and 0.05 m. That drift is what the free acceleration makes, which
+the test shows by predicting it from the linearization driven by the trim's own x_dot
+(Delta x_dot = A Delta x + x_dot0): the nonlinear drift must agree within 3 % (it does to
+about 1-2 %), or within 0.3 % of the drift bounds where the drift itself is tiny. The
+free-air cases are equilibria and must hold to round-off.
+"""
+
+import json
+import time
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from ground_sim.linearize import linearize
+from ground_sim.params import load_aircraft
+from ground_sim.sim import evaluate
+from ground_sim.sim import Simulator
+from ground_sim.state import U
+from ground_sim.state import X
+from ground_sim.state import Y
+from ground_sim.trim import TrimError
+from ground_sim.trim import trim_case
+from ground_sim.units import DEG
+
+CASES = {
+    'nose_wheel_liftoff': {},
+    'ground_roll': {},
+    'air_roll': {},
+    'free_air': {},
+    'free_air_gamma3': {'gamma': 3.0 * DEG},
+}
+TAKEOFF = ('nose_wheel_liftoff', 'ground_roll', 'air_roll')
+
+
+@pytest.fixture(scope='module')
+def aircraft():
+    return load_aircraft()
+
+
+@pytest.fixture(scope='module')
+def sim(aircraft):
+    return Simulator(aircraft)
+
+
+@pytest.fixture(scope='module')
+def ops(aircraft, sim):
+    out = {}
+    for key, kw in CASES.items():
+        out[key] = trim_case(key.replace('_gamma3', ''), aircraft, sim.md, **kw)
+    return out
+
+
+@pytest.mark.parametrize('key', list(CASES))
+def test_trim_converges_from_default_guess(key, ops):
+    op = ops[key]
+    assert op.residuals, 'a trim must constrain something'
+    worst = max(abs(v) for v in op.residuals.values())
+    assert worst < 1e-6, op.residuals
+    assert op.y[Y.V_TRUE] == pytest.approx(80.81, abs=0.01)
+
+
+def test_trim_cases_meet_their_definitions(ops):
+    nwlo = ops['nose_wheel_liftoff']
+    assert abs(nwlo.y[Y.CLEARANCE_NOSE]) < 1e-9
+    assert nwlo.y[Y.LOAD_NOSE] < 1e-3
+    assert nwlo.y[Y.LOAD_LEFT] > 1e5
+    assert ops['ground_roll'].x[X.THETA] == pytest.approx(5.73 * DEG, abs=1e-12)
+    assert ops['ground_roll'].y[Y.LOAD_LEFT] > 1e4
+    assert ops['ground_roll'].y[Y.LOAD_NOSE] == 0.0
+    assert ops['air_roll'].y[Y.H_CG] == pytest.approx(5.0, abs=1e-12)
+    assert ops['air_roll'].y[Y.LOAD_LEFT] == 0.0
+    for key in ('free_air', 'free_air_gamma3'):
+        dx = ops[key].dx
+        assert np.all(np.abs(dx[[X.Q, X.U_B, X.W_B]]) < 1e-9)
+    assert ops['free_air_gamma3'].y[Y.GAMMA] == pytest.approx(3.0 * DEG, abs=1e-9)
+    for key in TAKEOFF:
+        assert 1.4 < ops[key].dx[X.U_B] < 2.0, 'full thrust accelerates the takeoff cases'
+
+
+def test_nose_wheel_liftoff_elevator_matches_table1(ops):
+    op = ops['nose_wheel_liftoff']
+    assert op.u[U.DELTA_IH] == pytest.approx(-4.26 * DEG, abs=1e-4)
+    assert abs(op.u[U.DELTA_E] / DEG - (-6.87)) < 1.0
+    # our numbers (report): theta 0.56 deg, delta_e -7.06 deg
+    assert op.x[X.THETA] / DEG == pytest.approx(0.56, abs=0.05)
+    assert op.u[U.DELTA_E] / DEG == pytest.approx(-7.06, abs=0.05)
+
+
+def test_impossible_liftoff_raises_naming_the_residual(aircraft, sim):
+    t0 = time.perf_counter()
+    with pytest.raises(TrimError) as info:
+        trim_case('nose_wheel_liftoff', aircraft, sim.md, speed=20.0)
+    assert time.perf_counter() - t0 < 1.0
+    assert 'd(q)/dt' in str(info.value)
+    assert abs(info.value.residuals['d(q)/dt']) > 1e-3
+    assert info.value.point is not None
+
+
+def _spec_derivatives(sim):
+    dxs, _, _ = evaluate(sim.md, np.concatenate([sim.x, sim.lag]), sim.u)
+    return dxs
+
+
+@pytest.mark.parametrize('key', list(CASES))
+def test_simulator_holds_the_trim(key, ops, sim):
+    op = ops[key]
+    sim.reset(x0=op.x, u0=op.u, lag0=op.lag)
+    dxs = _spec_derivatives(sim)
+    # the simulator's derivatives at t = 0 (lags included) are the trimmed ones
+    assert np.all(np.abs(dxs[12:]) < 1e-12), 'lags at rest'
+    for name in op.spec.dx_targets:
+        i = X[name.upper()]
+        assert abs(dxs[i] - op.spec.dx_targets[name]) < 1e-6, name
+    h0 = op.y[Y.H_CG]
+    touching = 'off' if key == 'nose_wheel_liftoff' else 'central'
+    lm = linearize(sim.md, op, outputs=('h_cg',), touching=touching)
+    n = len(X)
+    m = np.zeros((n + 1, n + 1))
+    m[:n, :n] = lm.A
+    m[:n, n] = lm.xdot0
+    for t_end in (0.5, 1.0):
+        sim.step(n=int(round((t_end - sim.t) / sim.dt)))
+        assert not sim.terminated
+        dx = sim.x - op.x
+        dh = sim.output('h_cg') - h0
+        if key.startswith('free_air'):
+            gamma = op.y[Y.GAMMA]
+            assert abs(dx[X.Q]) < 1e-4 and abs(dx[X.THETA]) < 1e-4
+            assert abs(sim.output('v_true') - op.y[Y.V_TRUE]) < 1e-3
+            assert abs(dh - op.y[Y.V_TRUE] * np.sin(gamma) * t_end) < 1e-3
+            continue
+        # takeoff cases: bounded drift, and the drift is the one the free acceleration makes
+        assert abs(dx[X.Q]) < 5e-3 and abs(dx[X.THETA]) < 2e-3 and abs(dh) < 0.1
+        assert abs(dx[X.U_B] - op.dx[X.U_B] * t_end) < 0.05
+        pred = (expm(m * t_end) @ np.r_[np.zeros(n), 1.0])[:n]
+        h_pred = (lm.C @ pred)[0]
+        # 3 % of the predicted drift, or 1e-5 rad/s, 1e-5 rad, 1e-4 m (0.3 % of the bounds)
+        for got, want, floor in ((dx[X.Q], pred[X.Q], 1e-5), (dx[X.THETA], pred[X.THETA], 1e-5),
+                                 (dh, h_pred, 1e-4)):
+            assert abs(got - want) < 0.03 * abs(want) + floor, (key, t_end, got, want)
+
+
+def _run_command(module, argv, capsys):
+    import argparse
+    import importlib
+    parser = argparse.ArgumentParser(prog='ground-sim')
+    sub = parser.add_subparsers(dest='command', required=True)
+    mod = importlib.import_module(f'ground_sim.commands.{module}')
+    mod.add_parser(sub)
+    args = parser.parse_args(argv)
+    assert args.func(args) == 0
+    return capsys.readouterr().out
+
+
+def test_trim_command_json(capsys):
+    out = _run_command('trim', ['trim', '--case', 'air_roll', '--h-cg', '5', '--json'], capsys)
+    d = json.loads(out)
+    assert d['case'] == 'air_roll'
+    assert d['degrees']['theta'] == pytest.approx(8.76, abs=0.05)
+    assert d['gear']['left_main']['load_N'] == 0.0
+    assert max(abs(v) for v in d['residuals'].values()) < 1e-6
+
+
+def test_trim_command_text(capsys):
+    out = _run_command('trim', ['trim', '--case', 'ground_roll', '--theta', '5.73'], capsys)
+    assert 'theta' in out and '(5.7300 deg)' in out
+    assert 'left_main' in out and 'residuals' in out
