@@ -34,6 +34,7 @@ from ground_sim.sim import rigid_body
 from ground_sim.state import U
 from ground_sim.state import X
 from ground_sim.state import Y
+from ground_sim.trim import takeoff_stabilizer
 from ground_sim.trim import TrimError
 from ground_sim.trim import trim_case
 from ground_sim.units import DEG
@@ -448,8 +449,10 @@ def envelope_points(aircraft=None, light_mass=55000.0):
     The CG/weight envelope points: aft (file) and forward CG at MTOW and at ``light_mass``.
 
     The forward CG is 12 % MAC, 0.21 cbar ahead of the aft 33 % (``with_cg_shift``). V_R
-    follows Eq. 15 with V2 scaled by sqrt(m / MTOW); the stabilizer stays at the file's
-    setting.
+    follows Eq. 15 with V2 scaled by sqrt(m / MTOW). The file's stabilizer is for its own
+    point (aft CG, MTOW); every other point gets the setting that puts its nose-wheel
+    lift-off at the same elevator, -6.87 deg (``trim.takeoff_stabilizer``), as a crew's
+    trim card would.
 
     Parameters
     ----------
@@ -469,8 +472,14 @@ def envelope_points(aircraft=None, light_mass=55000.0):
     pts = []
     for mass, mname in ((None, 'MTOW'), (light_mass, f'{light_mass / 1e3:.0f} t')):
         for shift, cname in ((0.0, 'aft CG 33 %'), (dx, 'fwd CG 12 %')):
-            var = with_cg_shift(ac, shift, mass) if (shift or mass) else ac
-            pts.append((f'{cname}, {mname}', var, rotation_speed_scaled(var, ac.mass)))
+            if not (shift or mass):
+                pts.append((f'{cname}, {mname}', ac, rotation_speed_scaled(ac, ac.mass)))
+                continue
+            var = with_cg_shift(ac, shift, mass)
+            v = rotation_speed_scaled(var, ac.mass)
+            var = with_cg_shift(ac, shift, mass,
+                                stabilizer=takeoff_stabilizer(var, -6.87 * DEG, speed=v))
+            pts.append((f'{cname}, {mname}', var, v))
     return pts
 
 
@@ -837,19 +846,19 @@ def _envelope_summary(res):
 def _envelope_section(env):
     L = ['## CG and weight envelope (Fig. 4)', '',
          'Aft CG 33 % MAC and forward CG 12 % MAC (0.21 c̄ forward, `with_cg_shift`), at '
-         'MTOW and at the light weight; V_R from Eq. 15 with V2 ∝ sqrt(m); stabilizer at '
-         'the file setting (-4.26 deg, the paper\'s aft-CG value: at forward CG a real '
-         'crew would set more nose-up trim, so the forward-CG elevators are larger than in '
-         'service).', '',
-         '| Point | V_R [m/s] | case | θ [deg] | δe [deg] | main-gear load [kN] | '
+         'MTOW and at the light weight; V_R from Eq. 15 with V2 ∝ sqrt(m); stabilizer set '
+         'per point so that the nose-wheel lift-off elevator is the calibrated -6.87 deg '
+         '(`trim.takeoff_stabilizer`, as a trim card does; the file\'s -4.26 deg is the '
+         'aft-CG MTOW value). The stabilizer of each point is in the table.', '',
+         '| Point | V_R [m/s] | case | θ [deg] | δe [deg] | δih [deg] | main-gear load [kN] | '
          'main stroke [m] | longitudinal eigenvalues [1/s] |',
-         '|---|---|---|---|---|---|---|---|']
+         '|---|---|---|---|---|---|---|---|---|']
     keys = {'nose_wheel_liftoff': ('nwlo_on', 'nwlo_off'), 'ground_roll': ('ground_roll',),
             'air_roll': ('air_roll',)}
     for res in env:
         for case in ('nose_wheel_liftoff', 'ground_roll', 'air_roll'):
             if case in res.failures:
-                L.append(f'| {res.name} | {res.speed:.2f} | {case} | trim failed | | | | '
+                L.append(f'| {res.name} | {res.speed:.2f} | {case} | trim failed | | | | | '
                          f'{res.failures[case]} |')
                 continue
             op = res.ops[case]
@@ -858,6 +867,7 @@ def _envelope_section(env):
                             if k in res.models)
             L.append(f'| {res.name} | {res.speed:.2f} | {CASE_TITLES[case]} | '
                      f'{op.x[X.THETA] / DEG:.2f} | {op.u[U.DELTA_E] / DEG:.2f} | '
+                     f'{op.u[U.DELTA_IH] / DEG:.2f} | '
                      f'{(op.y[Y.LOAD_LEFT] + op.y[Y.LOAD_RIGHT]) / 1e3:.1f} | '
                      f'{op.y[Y.STROKE_LEFT]:.3f} | {eig} |')
     L += ['', '![envelope eigenvalues](envelope_eigenvalues.png)', '',

@@ -434,16 +434,16 @@ def ground_roll_family(aircraft=None, md=None, theta=5.73 * DEG, z_guesses=None,
     return found
 
 
-def takeoff_stabilizer(aircraft, delta_e=-6.87 * DEG, md=None):
+def takeoff_stabilizer(aircraft, delta_e=-6.87 * DEG, md=None, speed=None):
     """
     Stabilizer setting [rad] that puts the nose-wheel lift-off at V_R at elevator ``delta_e``.
 
     The aircraft file's setting is for its own CG; for another CG of the envelope this gives
     the equivalent setting (what a crew's trim card does), by trimming ``nose_wheel_liftoff``
-    with the elevator fixed and the stabilizer free.
+    with the elevator fixed and the stabilizer free, at ``speed`` [m/s] (V_R by default).
 
     """
-    spec = takeoff_spec('nose_wheel_liftoff', aircraft)
+    spec = takeoff_spec('nose_wheel_liftoff', aircraft, speed=speed)
     spec.u0[U.DELTA_E] = delta_e
     lim = aircraft.actuators.stabilizer_limits
     spec = OperatingPointSpec(x0=spec.x0, u0=spec.u0, free_x=spec.free_x, free_u=('delta_ih',),
