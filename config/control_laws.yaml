@@ -4,8 +4,8 @@ pitch_law:
   rate_hz: 100.0             # Hz control rate
   q_max: 0.1745              # rad/s pitch-rate demand at full aft stick (10 deg/s)
   k_ff: 1.2                  # s elevator feed-forward per rad/s of demand
-  k_q: 2.0                   # s elevator per rad/s of pitch-rate error
-  k_i: 1.5                   # 1 elevator per rad of integrated pitch-rate error
+  k_q: 3.5                   # s elevator per rad/s of pitch-rate error (design-sas --envelope)
+  k_i: 0.75                  # 1 elevator per rad of integrated pitch-rate error (design-sas --envelope)
   elevator_trim: 0.0         # rad
   elevator_min: -0.4363      # rad (-25 deg)
   elevator_max: 0.3491       # rad (+20 deg)

@@ -14,7 +14,7 @@ import sys
 import numpy as np
 
 #: sub-command modules under ground_sim.commands, in the order of ``--help``
-COMMANDS = ('equilibrium', 'takeoff', 'trim', 'linearize', 'analyze')
+COMMANDS = ('equilibrium', 'takeoff', 'trim', 'linearize', 'analyze', 'design-sas')
 
 
 class CommandError(Exception):
@@ -51,7 +51,7 @@ def build_parser():
         description='Takeoff simulator for on-ground fly-by-wire control-law design.')
     sub = parser.add_subparsers(dest='command', required=True)
     for name in COMMANDS:
-        importlib.import_module(f'ground_sim.commands.{name}').add_parser(sub)
+        importlib.import_module(f'ground_sim.commands.{name.replace("-", "_")}').add_parser(sub)
     return parser
 
 

@@ -38,8 +38,8 @@ class PitchLawConfig:
     rate_hz: float = 100.0            # [Hz] control rate
     q_max: float = 0.1745             # [rad/s] pitch-rate demand at full aft stick (10 deg/s)
     k_ff: float = 1.2                 # [s] elevator feed-forward per rad/s of demand
-    k_q: float = 2.0                  # [s] elevator per rad/s of pitch-rate error
-    k_i: float = 1.5                  # [-] elevator per rad of integrated rate error
+    k_q: float = 3.5                  # [s] elevator per rad/s of pitch-rate error
+    k_i: float = 0.75                 # [-] elevator per rad of integrated rate error
     elevator_trim: float = 0.0        # [rad] elevator bias
     elevator_min: float = -0.4363     # [rad] actuator limits
     elevator_max: float = 0.3491      # [rad]

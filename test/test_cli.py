@@ -52,3 +52,14 @@ def test_console_script_runs():
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)['weight_N'] == pytest.approx(79016.0 * 9.80665)
+
+
+def test_design_sas_writes_gains_that_load(capsys, tmp_path):
+    from ground_sim.control_laws import load_pitch_law_config
+    out = _json(capsys, ['design-sas', '--json', '--out', str(tmp_path)])
+    assert out['met'] and all(c['ok'] for c in out['cases'])
+    assert len(out['cases']) == 3
+    cfg = load_pitch_law_config(str(tmp_path / 'control_laws.yaml'))
+    assert cfg.k_q == out['gains']['k_q_s'] and cfg.k_i == out['gains']['k_i']
+    for name in ('sas_bode.png', 'sas_eigenvalues.png'):
+        assert (tmp_path / name).stat().st_size > 20000
