@@ -27,6 +27,7 @@ import time
 import numpy as np
 from scipy.optimize import least_squares
 
+from ground_sim.model._jit import jit
 from ground_sim.model.equations_of_motion import body_to_ned
 from ground_sim.model.layout import P_GRAV
 from ground_sim.model.layout import P_MASS
@@ -175,16 +176,31 @@ class OperatingPoint:
 def _outputs(x, dx, y):
     """Outputs by name including the derived accelerations [SI]."""
     out = dict(zip(OUTPUT_NAMES, y))
-    c = body_to_ned(x[X.PHI], x[X.THETA], x[X.PSI])
-    v = x[X.U_B:X.W_B + 1]
-    w = x[X.P:X.R + 1]
-    a_b = dx[X.U_B:X.W_B + 1] + np.cross(w, v)
-    a_n = c @ a_b
-    out['a_down'] = a_n[2]
-    v_n = c @ v
-    speed = np.linalg.norm(v_n)
-    out['a_along'] = float(a_n @ v_n / speed) if speed > 1e-9 else 0.0
+    out['a_down'], out['a_along'] = derived_accelerations(x, dx)
     return out
+
+
+@jit
+def derived_accelerations(x, dx):
+    """
+    (a_down, a_along) [m/s^2]: CG acceleration down (NED) and along the velocity.
+
+    From the body acceleration dv/dt + w x v rotated to NED; ``x`` (12), ``dx`` (12).
+
+    """
+    c = body_to_ned(x[6], x[7], x[8])
+    p, q, r, u, v, w = x[0], x[1], x[2], x[9], x[10], x[11]
+    ab0 = dx[9] + q * w - r * v
+    ab1 = dx[10] + r * u - p * w
+    ab2 = dx[11] + p * v - q * u
+    an = np.empty(3)
+    vn = np.empty(3)
+    for i in range(3):
+        an[i] = c[i, 0] * ab0 + c[i, 1] * ab1 + c[i, 2] * ab2
+        vn[i] = c[i, 0] * u + c[i, 1] * v + c[i, 2] * w
+    speed = math.sqrt(vn[0] ** 2 + vn[1] ** 2 + vn[2] ** 2)
+    along = (an[0] * vn[0] + an[1] * vn[1] + an[2] * vn[2]) / speed if speed > 1e-9 else 0.0
+    return an[2], along
 
 
 def _default_scale(name, weight):
@@ -251,12 +267,17 @@ def trim(spec, aircraft=None, md=None, tol=1e-6, max_nfev=400, restarts=6):
             u[a] = u[b]
         return x, u
 
+    y_idx = [Y[n.upper()] if n not in DERIVED else -1 - DERIVED.index(n) for n in y_names]
+
     def evaluate(z):
         x, u = unpack(z)
         dx, y, wr = rigid_body(md, x, u)
-        out = _outputs(x, dx, y) if y_names else {}
-        r = np.concatenate([dx[dx_idx] - dx_tgt,
-                            np.array([out[n] for n in y_names]) - y_tgt])
+        yv = np.empty(len(y_idx))
+        if any(i < 0 for i in y_idx):
+            derived = derived_accelerations(x, dx)
+        for k, i in enumerate(y_idx):
+            yv[k] = y[i] if i >= 0 else derived[-1 - i]
+        r = np.concatenate([dx[dx_idx] - dx_tgt, yv - y_tgt])
         return x, u, dx, y, wr, r
 
     def fun(z):
