@@ -35,6 +35,9 @@ setup(
     entry_points={
         'console_scripts': [
             'ground-sim = ground_sim.cli:main',
+            'sim_node = ground_sim.nodes.sim_node:main',
+            'joystick = ground_sim.nodes.joystick_node:main',
+            'scripted_pilot = ground_sim.nodes.scripted_pilot_node:main',
         ],
     },
 )

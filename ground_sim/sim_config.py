@@ -1,0 +1,401 @@
+"""
+Configuration of the simulator node: one frozen dataclass, the source of its ROS parameters.
+
+No ROS here. ``ground_sim.nodes.sim_node`` declares one ROS parameter per leaf field of
+:class:`SimNodeConfig` (nested groups give dotted names, ``trim.case``), with the
+description, unit, range, choices and read-only flag taken from the field metadata, and
+``config/sim.yaml`` (``/**:`` + ``ros__parameters``) holds the same defaults (a test checks
+that they are equal).
+
+Read-only parameters fix the physics and the loop structure: they can be overridden at
+start-up (``--ros-args -p name:=value`` or ``--params-file``) but not changed at run time.
+
+"""
+
+from dataclasses import dataclass
+from dataclasses import field
+from dataclasses import fields
+from dataclasses import is_dataclass
+from dataclasses import replace
+import math
+
+from ground_sim.params import config_path
+from ground_sim.params import load_yaml
+from ground_sim.trim import CASES
+
+CLOCK_MODES = ('realtime', 'fast', 'paused')
+EXECUTORS = ('events', 'single_threaded')
+INITIAL_CONDITIONS = ('rest',) + CASES
+
+
+class ConfigError(ValueError):
+    """A parameter value of the wrong type, out of its range or not one of its choices."""
+
+
+def _p(default, doc, unit='', lo=None, hi=None, choices=None, read_only=False):
+    """Return a field with the parameter metadata: doc, unit, range, choices, read-only."""
+    meta = {'doc': doc, 'unit': unit, 'range': None if lo is None else (lo, hi),
+            'choices': choices, 'read_only': read_only}
+    return field(default=default, metadata=meta)
+
+
+def _group(cls):
+    return field(default_factory=cls, metadata={'group': True})
+
+
+def _check_field(obj, f, prefix=''):
+    value = getattr(obj, f.name)
+    name = prefix + f.name
+    meta = f.metadata
+    kind = type(f.default)
+    if kind is bool:
+        ok = isinstance(value, bool)
+    elif kind is int:
+        ok = isinstance(value, int) and not isinstance(value, bool)
+    elif kind is float:
+        ok = isinstance(value, float) or (isinstance(value, int) and not isinstance(value, bool))
+        if ok:
+            value = float(value)
+            object.__setattr__(obj, f.name, value)
+            ok = math.isfinite(value)
+    else:
+        ok = isinstance(value, str)
+    if not ok:
+        raise ConfigError(f'{name} must be a finite {kind.__name__}, got {value!r}')
+    rng = meta.get('range')
+    if rng is not None and not rng[0] <= value <= rng[1]:
+        raise ConfigError(f'{name} = {value} is outside [{rng[0]}, {rng[1]}]')
+    choices = meta.get('choices')
+    if choices is not None and value not in choices:
+        raise ConfigError(f'{name} = {value!r} is not one of {", ".join(choices)}')
+
+
+def _check_all(obj, prefix=''):
+    for f in fields(obj):
+        if not f.metadata.get('group'):
+            _check_field(obj, f, prefix)
+
+
+@dataclass(frozen=True, slots=True)
+class TrimParams:
+    """Operating point used by ``~/trim`` and by a trimmed initial condition."""
+
+    case: str = _p('ground_roll', 'Trim case of ~/trim (ground_sim.trim.CASES)',
+                   choices=CASES)
+    speed: float = _p(0.0, 'Airspeed of the trim; 0 = V_R of the aircraft file (Eq. 15)',
+                      'm/s', 0.0, 300.0)
+    theta_deg: float = _p(0.0, 'Pitch attitude (ground_roll) or its initial guess (other '
+                               'cases); 0 = the case default', 'deg', -30.0, 30.0)
+    h_cg: float = _p(0.0, 'CG height for air_roll and free_air; 0 = the case default',
+                     'm', 0.0, 20000.0)
+
+    def __post_init__(self):
+        """Check types, ranges and choices."""
+        _check_all(self, 'trim.')
+
+
+@dataclass(frozen=True, slots=True)
+class CommandParams:
+    """Freshness of the command topics, in simulation time (0 = a command never expires)."""
+
+    throttle_timeout: float = _p(0.5, 'A /ground_sim/cmd/throttle command older than this '
+                                      '(sim time) hands the levers back to the joystick; '
+                                      '0 = never', 's', 0.0, 1.0e6)
+    brakes_timeout: float = _p(0.5, 'A /ground_sim/cmd/brakes command older than this '
+                                    '(sim time) hands the brakes back to the joystick; '
+                                    '0 = never', 's', 0.0, 1.0e6)
+    surfaces_timeout: float = _p(0.5, 'A /ground_sim/cmd/surfaces command older than this '
+                                      '(sim time, per surface) hands the surface back to '
+                                      'the direct law; 0 = never', 's', 0.0, 1.0e6)
+
+    def __post_init__(self):
+        """Check types and ranges."""
+        _check_all(self, 'commands.')
+
+
+@dataclass(frozen=True, slots=True)
+class JoystickParams:
+    """The /joy input."""
+
+    deadline: float = _p(0.5, 'Wall-clock time without a /joy message after which the '
+                              'joystick is lost (neutral sticks, idle, full brakes)', 's',
+                         0.01, 60.0)
+    mapping_file: str = _p('', 'Joystick mapping YAML; empty = config/joystick.yaml',
+                           read_only=True)
+    qos_deadline: bool = _p(False, 'Also request a DDS deadline on /joy (deadline event); '
+                                   'only publishers offering a deadline <= joystick.deadline '
+                                   '(its start-up value) then match: joy_node offers none',
+                            read_only=True)
+
+    def __post_init__(self):
+        """Check types and ranges."""
+        _check_all(self, 'joystick.')
+
+
+@dataclass(frozen=True, slots=True)
+class SimNodeConfig:
+    """
+    Every parameter of the simulator node, with its default.
+
+    Attributes
+    ----------
+    aircraft : str
+        Aircraft YAML file; empty for the default aircraft (read-only).
+    physics_rate_hz : int
+        Physics steps per simulated second (read-only) [Hz].
+    rk4_substeps : int
+        RK4 sub-steps per physics step (read-only).
+    loop_rate_hz : int
+        Ticks per simulated second; each tick integrates physics_rate_hz / loop_rate_hz
+        physics steps and applies the commands received before it (read-only) [Hz].
+    publish_rate_hz : int
+        State publications per simulated second, <= loop_rate_hz (read-only) [Hz].
+    executor : str
+        'events' (rclpy.experimental.EventsExecutor) or 'single_threaded' (read-only).
+    initial_condition : str
+        'rest' or a trim case, used at start-up and by ~/reset.
+    clock_mode : str
+        'realtime', 'fast' or 'paused'.
+    step_count : int
+        Physics steps made by one ~/step call.
+    output_dir : str
+        Folder of the ~/linearize files.
+    diagnostics_period : float
+        Wall-clock period of /diagnostics [s].
+    max_catchup : float
+        Real-time lag [s] the loop catches up by integrating extra steps; a longer stall
+        slips the schedule (counted).
+    trim, commands, joystick : TrimParams, CommandParams, JoystickParams
+        Parameter groups (``trim.case``, ``commands.throttle_timeout``, ...).
+
+    """
+
+    aircraft: str = _p('', 'Aircraft YAML file; empty = the default aircraft', read_only=True)
+    physics_rate_hz: int = _p(1000, 'Physics steps per simulated second', 'Hz', 10, 10000,
+                              read_only=True)
+    rk4_substeps: int = _p(1, 'RK4 sub-steps per physics step', '', 1, 100, read_only=True)
+    loop_rate_hz: int = _p(100, 'Loop ticks per simulated second; commands take effect at '
+                                'the next tick', 'Hz', 1, 10000, read_only=True)
+    publish_rate_hz: int = _p(100, 'State publications per simulated second', 'Hz', 1, 10000,
+                              read_only=True)
+    executor: str = _p('events', 'rclpy executor: events (EventsExecutor) or single_threaded',
+                       choices=EXECUTORS, read_only=True)
+    initial_condition: str = _p('rest', 'Initial condition of start-up and ~/reset: rest '
+                                        '(brakes on, idle, at the threshold) or a trim case',
+                                choices=INITIAL_CONDITIONS)
+    clock_mode: str = _p('realtime', 'realtime (wall-clock paced), fast (as fast as '
+                                     'possible, /clock) or paused (~/step)',
+                         choices=CLOCK_MODES)
+    step_count: int = _p(10, 'Physics steps per ~/step call', '', 1, 1000000)
+    output_dir: str = _p('out/sim_node', 'Folder of the ~/linearize files (.npz, .mat)')
+    diagnostics_period: float = _p(1.0, 'Wall-clock period of /diagnostics', 's', 0.05, 3600.0)
+    max_catchup: float = _p(0.1, 'Real-time lag caught up by extra physics steps; a longer '
+                                 'stall slips the schedule (counted in /diagnostics)', 's',
+                            0.0, 10.0)
+    trim: TrimParams = _group(TrimParams)
+    commands: CommandParams = _group(CommandParams)
+    joystick: JoystickParams = _group(JoystickParams)
+
+    def __post_init__(self):
+        """Check every field, and the rates against each other."""
+        _check_all(self)
+        for name, cls in (('trim', TrimParams), ('commands', CommandParams),
+                          ('joystick', JoystickParams)):
+            if not isinstance(getattr(self, name), cls):
+                raise ConfigError(f'{name} must be a {cls.__name__}')
+        if self.physics_rate_hz % self.loop_rate_hz:
+            raise ConfigError(f'physics_rate_hz ({self.physics_rate_hz}) must be a multiple '
+                              f'of loop_rate_hz ({self.loop_rate_hz})')
+        if self.loop_rate_hz % self.publish_rate_hz:
+            raise ConfigError(f'loop_rate_hz ({self.loop_rate_hz}) must be a multiple of '
+                              f'publish_rate_hz ({self.publish_rate_hz})')
+
+    @property
+    def steps_per_tick(self):
+        """Physics steps integrated per loop tick."""
+        return self.physics_rate_hz // self.loop_rate_hz
+
+    @property
+    def ticks_per_publish(self):
+        """Loop ticks per state publication."""
+        return self.loop_rate_hz // self.publish_rate_hz
+
+
+@dataclass(frozen=True, slots=True)
+class ParamSpec:
+    """
+    One ROS parameter derived from a :class:`SimNodeConfig` field.
+
+    Attributes
+    ----------
+    name : str
+        Dotted parameter name.
+    default : bool, int, float or str
+        Default value; its Python type is the parameter type.
+    doc : str
+        Description, ending with the unit in brackets when there is one.
+    range : tuple or None
+        (lowest, highest) admissible value.
+    choices : tuple or None
+        Admissible strings.
+    read_only : bool
+        True when it cannot change at run time.
+
+    """
+
+    name: str
+    default: object
+    doc: str
+    range: tuple = None
+    choices: tuple = None
+    read_only: bool = False
+
+
+def parameter_specs(cfg=None):
+    """
+    List the ROS parameters of the node, in declaration order.
+
+    Parameters
+    ----------
+    cfg : SimNodeConfig, optional
+        Values to use as defaults (the dataclass defaults when None).
+
+    Returns
+    -------
+    tuple of ParamSpec
+
+    """
+    cfg = SimNodeConfig() if cfg is None else cfg
+    out = []
+
+    def walk(obj, prefix):
+        for f in fields(obj):
+            value = getattr(obj, f.name)
+            if f.metadata.get('group'):
+                walk(value, prefix + f.name + '.')
+                continue
+            m = f.metadata
+            doc = m['doc'] + (f' [{m["unit"]}]' if m['unit'] else '')
+            if m['choices']:
+                doc += ' (one of: ' + ', '.join(m['choices']) + ')'
+            out.append(ParamSpec(prefix + f.name, value, doc, m['range'], m['choices'],
+                                 m['read_only']))
+
+    walk(cfg, '')
+    return tuple(out)
+
+
+def config_from_values(values, base=None):
+    """
+    Build a validated config from dotted parameter names and values.
+
+    Parameters
+    ----------
+    values : dict
+        Dotted name -> value; names left out keep the ``base`` value.
+    base : SimNodeConfig, optional
+        Starting point (the defaults when None).
+
+    Returns
+    -------
+    SimNodeConfig
+
+    Raises
+    ------
+    ConfigError
+        On an unknown name or an invalid value.
+
+    """
+    base = SimNodeConfig() if base is None else base
+    groups = {}
+    top = {}
+    known = {s.name for s in parameter_specs()}
+    for name, value in values.items():
+        if name not in known:
+            raise ConfigError(f'unknown parameter {name!r}')
+        if '.' in name:
+            g, leaf = name.split('.', 1)
+            groups.setdefault(g, {})[leaf] = value
+        else:
+            top[name] = value
+    try:
+        for g, leaves in groups.items():
+            top[g] = replace(getattr(base, g), **leaves)
+        return replace(base, **top)
+    except TypeError as exc:
+        raise ConfigError(str(exc)) from None
+
+
+def defaults_tree(cfg=None):
+    """
+    Return the parameters as the nested dict of a ``ros__parameters`` block.
+
+    Parameters
+    ----------
+    cfg : SimNodeConfig, optional
+        Values (the defaults when None).
+
+    Returns
+    -------
+    dict
+
+    """
+    cfg = SimNodeConfig() if cfg is None else cfg
+
+    def tree(obj):
+        return {f.name: tree(getattr(obj, f.name)) if is_dataclass(getattr(obj, f.name))
+                else getattr(obj, f.name) for f in fields(obj)}
+
+    return tree(cfg)
+
+
+def flatten(tree, prefix=''):
+    """
+    Flatten a nested parameter dict into dotted names.
+
+    Parameters
+    ----------
+    tree : dict
+        Nested ``ros__parameters`` dict.
+    prefix : str
+        Prefix of the names.
+
+    Returns
+    -------
+    dict
+        Dotted name -> value.
+
+    """
+    out = {}
+    for k, v in tree.items():
+        if isinstance(v, dict):
+            out.update(flatten(v, prefix + k + '.'))
+        else:
+            out[prefix + k] = v
+    return out
+
+
+def load_params_file(path=None, node_name='ground_sim'):
+    """
+    Read the parameters of a ROS parameter file into dotted names.
+
+    Parameters
+    ----------
+    path : str, optional
+        ``--params-file`` YAML; ``config/sim.yaml`` when None.
+    node_name : str
+        Node whose block is read besides the ``/**`` wildcard (which comes first).
+
+    Returns
+    -------
+    dict
+        Dotted name -> value.
+
+    """
+    data = load_yaml(path or config_path('sim.yaml'))
+    out = {}
+    for key in ('/**', node_name, '/' + node_name):
+        block = (data or {}).get(key)
+        if block is not None:
+            out.update(flatten(block.get('ros__parameters', {})))
+    return out
