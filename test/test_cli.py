@@ -63,3 +63,17 @@ def test_design_sas_writes_gains_that_load(capsys, tmp_path):
     assert cfg.k_q == out['gains']['k_q_s'] and cfg.k_i == out['gains']['k_i']
     for name in ('sas_bode.png', 'sas_eigenvalues.png'):
         assert (tmp_path / name).stat().st_size > 20000
+
+
+def test_events_from_history_match_the_streaming_detection():
+    from ground_sim.takeoff import events_from_history
+    from ground_sim.takeoff import run_takeoff
+    r = run_takeoff(record_every=1)
+    events, summary = events_from_history(r.history, r.summary['v_r_mps'])
+    assert list(events) == list(r.events)
+    for k, e in r.events.items():
+        # the history sample is taken before the step in which the streaming check fires
+        assert events[k]['t_s'] == pytest.approx(e['t_s'], abs=1.5e-3)
+        assert events[k]['x_m'] == pytest.approx(e['x_m'], abs=0.2)
+    assert summary['max_pitch_deg'] == pytest.approx(r.summary['max_pitch_deg'], abs=0.01)
+    assert summary['tail_strike'] is False
