@@ -24,6 +24,7 @@
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-control-pip</exec_depend>
   <exec_depend>python3-mcap-pip</exec_depend>
+  <exec_depend>python3-zstandard</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>ament_flake8</test_depend>

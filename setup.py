@@ -36,6 +36,9 @@ setup(
         'console_scripts': [
             'ground-sim = ground_sim.cli:main',
             'sim_node = ground_sim.nodes.sim_node:main',
+            'fbw_node = ground_sim.nodes.fbw_node:main',
+            'recorder = ground_sim.nodes.recorder_node:main',
+            'replay = ground_sim.nodes.replay_node:main',
             'joystick = ground_sim.nodes.joystick_node:main',
             'scripted_pilot = ground_sim.nodes.scripted_pilot_node:main',
         ],

@@ -1,0 +1,390 @@
+"""
+Cost of the pitch law and of the fbw loop, and the stick-to-state latency over ROS.
+
+Run as a script (``.venv/bin/python bench/bench_fbw.py [--steps N]``); it prints a
+Markdown table and one JSON object. What is measured:
+
+Step cost (in this process, no DDS)
+    ``PitchLaw.step`` with a new ``LawInputs`` per call; the fbw assembly
+    (``FbwLoop.on_state`` + ``on_outputs`` with the full 12-state and outputs vectors that
+    sim_node publishes, + ``law_inputs``); a whole ``FbwLoop`` period (assembly + freshness
+    + law + status); and one period of the node, ``FbwNode._tick`` (the loop plus filling
+    and publishing the command and the status, no subscriber). Median of ``REPEATS`` runs.
+Latency (three processes: sim_node in ``realtime`` at rest, fbw_node on wall time, and
+this bench's node)
+    The bench publishes a ``/joy`` stick step (0 <-> 0.5 aft, deadman held, brakes on, idle)
+    at a random instant (spacing uniform in 60-100 ms, so that the steps fall at every
+    phase of the 100 Hz loops), at ``t0`` on the system clock, and records, on the same
+    clock and in the same process (no clock offset to trust):
+
+    - ``t_cmd``: arrival of the first ``/ground_sim/cmd/surfaces`` whose elevator crossed
+      half-way to its new value, and that message's stamp ``t_tick``, the fbw period that
+      computed it (fbw_node's ROS time is the system clock without ``use_sim_time``; same
+      host, same clock);
+    - ``t_state``: arrival of the first ``/ground_sim/command`` (the input in force, published
+      with the state of the same tick) with the new elevator: the state integrated with it.
+
+    Reported: ``t_tick - t0`` (the wait for the fbw period: sampling, 0 to 10 ms at
+    100 Hz, plus the /joy transport), ``t_cmd - t_tick`` (law, publish, DDS, delivery: the
+    pipeline proper), ``t_cmd - t0``, ``t_state - t_cmd`` (the wait for the sim tick, 0 to
+    10 ms, plus integration and publication) and ``t_state - t0`` (stick to state), p50 and
+    p99. With timer-driven loops at 100 Hz the last one cannot go below its two sampling
+    waits: the stick waits for the fbw period (uniform over 0-10 ms, the steps being at
+    random instants) and the command for the sim tick. The fbw timer and the sim loop run
+    at the same rate on the same wall clock, so their phase offset stays about constant
+    during a run: ``t_state - t_cmd`` is narrow, centred anywhere in 0-10 ms depending on
+    how the two processes started.
+
+"""
+
+import argparse
+import json
+import math
+import os
+import platform
+import random
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+import timeit
+
+REPEATS = 5
+N_STEP = 20_000
+N_TICK = 2_000
+STICK = 0.5                   # [-] aft stick of the step
+STEP_TIMEOUT = 0.2            # [s] wall time a step may take to show up
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+
+
+def _median_us(fn, number):
+    runs = timeit.repeat(fn, number=number, repeat=REPEATS)
+    return statistics.median(runs) / number * 1e6
+
+
+def bench_step_cost():
+    """
+    Time the law and the fbw loop in this process.
+
+    Returns
+    -------
+    dict
+        Microseconds per call: ``law_step``, ``fbw_assembly``, ``fbw_period``.
+
+    """
+    from ground_sim.control_laws import LawInputs
+    from ground_sim.control_laws import load_pitch_law_config
+    from ground_sim.control_laws import PitchLaw
+    from ground_sim.control_laws import TailGeometry
+    from ground_sim.fbw import FbwLoop
+    from ground_sim.params import load_aircraft
+    from ground_sim.pilot import load_mapping
+    from ground_sim.sim import Simulator
+    from ground_sim.state import OUTPUT_NAMES
+    from ground_sim.state import STATE_NAMES
+
+    cfg = load_pitch_law_config()
+    ac = load_aircraft()
+    geom = TailGeometry.from_aircraft(ac)
+    law = PitchLaw(cfg, geom)
+
+    def law_step():
+        law.step(LawInputs(stick=0.3, q=0.02, theta=0.05, wow_nose=False, wow_main=True,
+                           main_stroke=0.25, h_gear=0.0))
+
+    sim = Simulator(ac)
+    sim.reset()
+    sn, sv = list(STATE_NAMES), list(sim.x[:12])
+    on, ov = list(OUTPUT_NAMES), list(sim.y)
+    loop = FbwLoop(PitchLaw(cfg, geom), 1e9, 1e9, load_mapping())
+    loop.on_joy([0.0, -0.3, 0.0, 0.0, 0.0, 1.0], [0, 0, 0, 0, 1], 0.0)
+
+    def assembly():
+        loop.on_state(sn, sv, 0.0)
+        loop.on_outputs(on, ov, 0.0)
+        loop.law_inputs(loop.stick)
+
+    def period():
+        loop.on_state(sn, sv, 0.0)
+        loop.on_outputs(on, ov, 0.0)
+        loop.tick(0.0, 0.0)
+
+    return {'law_step': _median_us(law_step, N_STEP),
+            'fbw_assembly': _median_us(assembly, N_STEP),
+            'fbw_period': _median_us(period, N_STEP)}
+
+
+def bench_node_tick():
+    """
+    Time one period of the node (``FbwNode._tick``, two publications) in this process.
+
+    Returns
+    -------
+    dict
+        Microseconds per call: ``node_tick``, ``node_state_callback``.
+
+    """
+    import rclpy
+    from sensor_msgs.msg import JointState
+
+    from ground_sim.nodes.fbw_node import FbwNode
+    from ground_sim.sim import Simulator
+    from ground_sim.state import OUTPUT_NAMES
+    from ground_sim.state import STATE_NAMES
+
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    try:
+        node = FbwNode(context=ctx)
+        node.loop.stale_timeout = 1e9
+        sim = Simulator()
+        sim.reset()
+        state = JointState(name=list(STATE_NAMES), position=list(sim.x[:12]))
+        outputs = JointState(name=list(OUTPUT_NAMES), position=list(sim.y))
+        node._on_state(state)
+        node._on_outputs(outputs)
+
+        def callbacks():
+            node._on_state(state)
+            node._on_outputs(outputs)
+
+        out = {'node_tick': _median_us(node._tick, N_TICK),
+               'node_input_callbacks': _median_us(callbacks, N_TICK)}
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=ctx)
+    return out
+
+
+def _env():
+    env = dict(os.environ)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env.setdefault('ROS_DOMAIN_ID', str(random.randint(100, 199)))
+    env.setdefault('ROS_LOG_DIR', tempfile.mkdtemp(prefix='bench_fbw_log_'))
+    return env
+
+
+def _start(module, params, log):
+    args = [sys.executable, '-m', module, '--ros-args']
+    for k, v in params.items():
+        args += ['-p', f'{k}:={v}']
+    return subprocess.Popen(args, env=os.environ.copy(), stdout=log, stderr=subprocess.STDOUT,
+                            cwd=REPO)
+
+
+def _stop(proc):
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(5.0)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
+def _pct(values, q):
+    if not values:
+        return math.nan
+    s = sorted(values)
+    return s[min(len(s) - 1, int(math.ceil(q * len(s))) - 1)]
+
+
+def bench_latency(n_steps, log_dir, rate_hz=100):
+    """
+    Measure the stick-to-command and stick-to-state latencies (see the module docstring).
+
+    Parameters
+    ----------
+    n_steps : int
+        Stick steps to time.
+    log_dir : str
+        Folder of the node logs.
+    rate_hz : int
+        fbw_node ``rate_hz`` and sim_node ``loop_rate_hz`` = ``publish_rate_hz`` [Hz] (a
+        divisor of the 1000 Hz physics rate).
+
+    Returns
+    -------
+    dict
+        Per stage ``{'p50_ms', 'p99_ms', 'max_ms', 'n'}``, and ``missed`` steps.
+
+    """
+    import rclpy
+    from rclpy.experimental import EventsExecutor
+    from sensor_msgs.msg import JointState
+    from sensor_msgs.msg import Joy
+
+    from ground_sim.control_laws import load_pitch_law_config
+    from ground_sim.pilot import load_mapping
+
+    mapping = load_mapping()
+    logs = [open(os.path.join(log_dir, f'{n}.log'), 'w') for n in ('sim_node', 'fbw_node')]
+    sim = _start('ground_sim.nodes.sim_node', {'clock_mode': 'realtime',
+                                               'loop_rate_hz': int(rate_hz),
+                                               'publish_rate_hz': int(rate_hz)}, logs[0])
+    fbw = _start('ground_sim.nodes.fbw_node', {'rate_hz': float(rate_hz)}, logs[1])
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    node = rclpy.create_node('bench_fbw', context=ctx)
+    clock = node.get_clock()
+    cfg = load_pitch_law_config()
+    # at rest (q = 0, on the ground): elevator 0 for a neutral stick, this for STICK
+    e_step = -(cfg.k_ff + cfg.k_q) * STICK * cfg.q_max
+    rec = {'cmd': None, 'state': None, 'target': 0.0, 'thr': 0.5 * e_step}
+
+    def now_ns():
+        return clock.now().nanoseconds
+
+    def crossed(value):
+        # the elevator for STICK is strongly negative, for 0 about 0: half-way test
+        return value < rec['thr'] if rec['target'] > 0.0 else value > rec['thr']
+
+    def on_cmd(msg):
+        t = now_ns()
+        if rec['cmd'] is None and rec.get('t0') and crossed(msg.position[0]):
+            s = msg.header.stamp
+            rec['cmd'] = (t, s.sec * 1_000_000_000 + s.nanosec)
+
+    i_e = None
+
+    def on_command(msg):
+        nonlocal i_e
+        t = now_ns()
+        if i_e is None:
+            i_e = list(msg.name).index('delta_e')
+        if rec['state'] is None and rec.get('t0') and rec['cmd'] is not None \
+                and crossed(msg.position[i_e]):
+            rec['state'] = t
+
+    pub = node.create_publisher(Joy, '/joy', 10)
+    node.create_subscription(JointState, '/ground_sim/cmd/surfaces', on_cmd, 10)
+    node.create_subscription(JointState, '/ground_sim/command', on_command, 10)
+    ex = EventsExecutor(context=ctx)
+    ex.add_node(node)
+
+    def joy(stick):
+        axes = [0.0] * 6
+        axes[mapping.pitch.axis] = -(mapping.pitch.deadband
+                                     + stick * (1.0 - mapping.pitch.deadband))
+        axes[mapping.throttle.axis] = 1.0       # idle
+        axes[mapping.brake_left.axis] = -1.0    # full brakes: stay at rest
+        buttons = [0] * 8
+        for b in mapping.deadman_buttons:
+            buttons[b] = 1
+        msg = Joy(axes=axes, buttons=buttons)
+        t0 = now_ns()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(t0, 1_000_000_000)
+        pub.publish(msg)
+        return t0
+
+    def spin(seconds, until=None):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            ex.spin_once(timeout_sec=0.001)
+            if until is not None and until():
+                return True
+        return until is None
+
+    stages = {k: [] for k in ('fbw_wait', 'fbw_pipeline', 'stick_to_command',
+                              'command_to_state', 'stick_to_state')}
+    missed = 0
+    try:
+        ok = spin(30.0, lambda: node.count_subscribers('/joy') >= 2
+                  and node.count_publishers('/ground_sim/cmd/surfaces') >= 1
+                  and node.count_publishers('/ground_sim/command') >= 1)
+        if not ok:
+            raise RuntimeError(f'nodes did not come up; logs in {log_dir}')
+        # settle: neutral stick until fbw commands from fresh inputs
+        end = time.monotonic() + 2.0
+        while time.monotonic() < end:
+            joy(0.0)
+            spin(0.02)
+        rng = random.Random(1)
+        for k in range(n_steps + 1):
+            target = STICK if k % 2 == 0 else 0.0
+            rec.update(cmd=None, state=None, target=target, t0=None)
+            rec['t0'] = t0 = joy(target)
+            got = spin(STEP_TIMEOUT, lambda: rec['state'] is not None)
+            # keep the joystick alive while waiting for the next step
+            wait = rng.uniform(0.06, 0.10)
+            end = time.monotonic() + wait
+            while time.monotonic() < end:
+                spin(min(0.02, max(end - time.monotonic(), 0.0)))
+                joy(target)
+            if not got:
+                missed += 1
+                continue
+            t_cmd, t_tick = rec['cmd']
+            if k == 0:
+                continue             # warm-up step
+            ms = 1e-6
+            stages['fbw_wait'].append((t_tick - t0) * ms)
+            stages['fbw_pipeline'].append((t_cmd - t_tick) * ms)
+            stages['stick_to_command'].append((t_cmd - t0) * ms)
+            stages['command_to_state'].append((rec['state'] - t_cmd) * ms)
+            stages['stick_to_state'].append((rec['state'] - t0) * ms)
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+        _stop(fbw)
+        _stop(sim)
+        for f in logs:
+            f.close()
+    out = {k: {'p50_ms': _pct(v, 0.50), 'p99_ms': _pct(v, 0.99),
+               'min_ms': min(v, default=math.nan), 'max_ms': max(v, default=math.nan),
+               'n': len(v)} for k, v in stages.items()}
+    out['missed'] = missed
+    return out
+
+
+def main(argv=None):
+    """
+    Run the benchmarks, print the Markdown table and the JSON.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments (``--steps``, ``--rate``, ``--no-latency``).
+
+    Returns
+    -------
+    int
+        0, or 1 when steps were missed.
+
+    """
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[1])
+    parser.add_argument('--steps', type=int, default=150, help='stick steps to time')
+    parser.add_argument('--rate', type=int, default=100,
+                        help='fbw and sim loop rate of the latency run [Hz]')
+    parser.add_argument('--no-latency', action='store_true', help='step costs only')
+    args = parser.parse_args(argv)
+    os.environ.update(_env())
+    cost = bench_step_cost()
+    cost.update(bench_node_tick())
+    print('| step cost | µs per call |\n|---|---|')
+    for k, v in cost.items():
+        print(f'| {k} | {v:.2f} |')
+    result = {'machine': {'python': sys.version.split()[0], 'cpus': os.cpu_count(),
+                          'platform': platform.platform()},
+              'step_cost_us': cost}
+    if not args.no_latency:
+        log_dir = tempfile.mkdtemp(prefix='bench_fbw_')
+        lat = bench_latency(args.steps, log_dir, args.rate)
+        print(f'\n| latency (realtime, {args.rate} Hz fbw and sim loop) | p50 [ms] | p99 [ms] | '
+              'min [ms] | max [ms] | n |\n|---|---|---|---|---|---|')
+        for k, v in lat.items():
+            if isinstance(v, dict):
+                print(f'| {k} | {v["p50_ms"]:.2f} | {v["p99_ms"]:.2f} | {v["min_ms"]:.2f} | '
+                      f'{v["max_ms"]:.2f} | {v["n"]} |')
+        print(f'\nmissed steps: {lat["missed"]} (logs in {log_dir})')
+        result['latency'] = dict(lat, rate_hz=args.rate)
+    print(json.dumps(result))
+    return 1 if result.get('latency', {}).get('missed') else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
