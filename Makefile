@@ -13,7 +13,7 @@ export ROS_DOMAIN_ID ?= 42
 export PYTHONDONTWRITEBYTECODE :=
 export MPLBACKEND := Agg
 
-.PHONY: venv demo test test-fast bench lint clean
+.PHONY: venv demo report test test-fast bench lint clean
 
 venv: $(STAMP)
 
@@ -23,8 +23,15 @@ $(STAMP): requirements.txt setup.py setup.cfg
 	$(PY) -m pip install -q --disable-pip-version-check --no-deps -e .
 	touch $(STAMP)
 
+# A real-time takeoff: sim + FBW pitch law + scripted pilot + recorder, summary and plots.
 demo: $(STAMP)
+	$(VENV)/bin/ground-sim up --record $(OUT)/demo/takeoff.mcap --out $(OUT)/demo
+
+# The offline analysis: takeoff, trims, linear models, eigenvalues, Bode, SAS design.
+report: $(STAMP)
 	$(VENV)/bin/ground-sim takeoff --plot $(OUT)/takeoff
+	$(VENV)/bin/ground-sim analyze --out $(OUT)/analysis --envelope
+	$(VENV)/bin/ground-sim design-sas --out $(OUT)/sas --envelope
 
 # Every test, linters included. Tests that start ROS nodes run in a private network
 # namespace when the machine allows it (see test/run_tests.sh).

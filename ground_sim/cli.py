@@ -14,7 +14,7 @@ import sys
 import numpy as np
 
 #: sub-command modules under ground_sim.commands, in the order of ``--help``
-COMMANDS = ('equilibrium', 'takeoff', 'trim', 'linearize', 'analyze', 'design-sas')
+COMMANDS = ('equilibrium', 'takeoff', 'trim', 'linearize', 'analyze', 'design-sas', 'up', 'bag')
 
 
 class CommandError(Exception):
@@ -64,7 +64,7 @@ def main(argv=None):
     except CommandError as exc:
         print(f'ground-sim {args.command}: error: {exc}', file=sys.stderr)
         return 2
-    except (ValueError, FileNotFoundError, RuntimeError) as exc:
+    except (ValueError, OSError, RuntimeError) as exc:
         print(f'ground-sim {args.command}: error: {type(exc).__name__}: {exc}', file=sys.stderr)
         return 2
 

@@ -1386,15 +1386,54 @@ def csv_name(topic: str) -> str:
     return (topic.strip('/').replace('/', '.') or 'root') + '.csv'
 
 
+def iter_decoded(path, topics: Optional[Iterable[str]] = None):
+    """
+    Yield (channel, message, decoded) for every message, decoded from the stored schema.
+
+    Decoding uses ``mcap_ros2`` and the ``ros2msg`` schema text in the file, so no ROS
+    install is needed; ``decoded`` has the message's fields as attributes. Files are read
+    in order (split recordings), messages in file order.
+
+    Raises
+    ------
+    RecordingError
+        Unreadable or corrupt recording, or a message that does not decode.
+
+    """
+    from mcap_ros2.decoder import DecoderFactory
+
+    for file_path in recording_files(path):
+        factory = DecoderFactory()   # one per file: schema ids repeat in splits
+        decoders: Dict[int, object] = {}
+        for channel, schema, message in _iter_records([file_path], topics, None, None, True):
+            decoder = decoders.get(channel.schema_id)
+            if decoder is None:
+                try:
+                    decoder = factory.decoder_for(channel.message_encoding, schema)
+                except Exception as err:  # noqa: BLE001 - schema text that does not parse
+                    raise RecordingError(f'cannot decode topic {channel.topic}: schema '
+                                         f'{schema.name if schema else "?"}: {err}') from None
+                if decoder is None:
+                    raise RecordingError(f'cannot decode topic {channel.topic}: encoding '
+                                         f'{channel.message_encoding!r} without a ros2msg '
+                                         'schema')
+                decoders[channel.schema_id] = decoder
+            try:
+                decoded = decoder(message.data)
+            except Exception as err:  # noqa: BLE001 - payload that does not match its schema
+                raise RecordingError(f'cannot decode a message on {channel.topic} at log '
+                                     f'time {message.log_time} ns: {err}') from None
+            yield channel, message, decoded
+
+
 def export_csv(path, out_dir, topics: Optional[Iterable[str]] = None) -> Dict[str, str]:
     """
     Write one CSV per topic with every decoded field flattened into a column.
 
-    Decoding uses ``mcap_ros2`` and the schema text stored in the file, so no ROS install
-    is needed. Columns: ``log_time_ns``, ``publish_time_ns``, ``t_s`` (log time since the
-    first exported message [s]), then fields as dotted paths (``header.stamp.sec``,
-    ``pose.covariance.0``). JointState-like messages get one column per joint and field,
-    e.g. ``position.theta``.
+    Decoding: :func:`iter_decoded`. Columns: ``log_time_ns``, ``publish_time_ns``, ``t_s``
+    (log time since the first exported message [s]), then fields as dotted paths
+    (``header.stamp.sec``, ``pose.covariance.0``). JointState-like messages get one column
+    per joint and field, e.g. ``position.theta``.
 
     Parameters
     ----------
@@ -1416,43 +1455,16 @@ def export_csv(path, out_dir, topics: Optional[Iterable[str]] = None) -> Dict[st
         Unreadable or corrupt recording, or a message that does not decode.
 
     """
-    from mcap_ros2.decoder import DecoderFactory
-
-    factories: Dict[int, DecoderFactory] = {}   # one per file: schema ids repeat in splits
-    decoders: Dict[Tuple[int, int], object] = {}
-
-    def decode(file_index: int, schema: Optional[Schema], channel: Channel, message: Message):
-        key = (file_index, channel.schema_id)
-        decoder = decoders.get(key)
-        if decoder is None:
-            factory = factories.setdefault(file_index, DecoderFactory())
-            try:
-                decoder = factory.decoder_for(channel.message_encoding, schema)
-            except Exception as err:  # noqa: BLE001 - schema text that does not parse
-                raise RecordingError(f'cannot decode topic {channel.topic}: schema '
-                                     f'{schema.name if schema else "?"}: {err}') from None
-            if decoder is None:
-                raise RecordingError(f'cannot decode topic {channel.topic}: encoding '
-                                     f'{channel.message_encoding!r} without a ros2msg schema')
-            decoders[key] = decoder
-        try:
-            return decoder(message.data)
-        except Exception as err:  # noqa: BLE001 - payload that does not match its schema
-            raise RecordingError(f'cannot decode a message on {channel.topic} at log time '
-                                 f'{message.log_time} ns: {err}') from None
-
-    files = recording_files(path)
     columns: Dict[str, Dict[str, None]] = {}
     first_time = None
-    for file_index, file_path in enumerate(files):
-        for channel, schema, message in _iter_records([file_path], topics, None, None, True):
-            row: Dict[str, object] = {}
-            _flatten('', decode(file_index, schema, channel, message), row)
-            known = columns.setdefault(channel.topic, {})
-            for key in row:
-                known.setdefault(key, None)
-            if first_time is None or message.log_time < first_time:
-                first_time = message.log_time
+    for channel, message, decoded in iter_decoded(path, topics):
+        row: Dict[str, object] = {}
+        _flatten('', decoded, row)
+        known = columns.setdefault(channel.topic, {})
+        for key in row:
+            known.setdefault(key, None)
+        if first_time is None or message.log_time < first_time:
+            first_time = message.log_time
     os.makedirs(out_dir, exist_ok=True)
     outputs: Dict[str, str] = {}
     writers = {}
@@ -1467,14 +1479,11 @@ def export_csv(path, out_dir, topics: Optional[Iterable[str]] = None) -> Dict[st
             writer.writeheader()
             writers[topic] = writer
             outputs[topic] = out_path
-        for file_index, file_path in enumerate(files):
-            for channel, schema, message in _iter_records([file_path], topics, None, None,
-                                                          True):
-                row = {'log_time_ns': message.log_time,
-                       'publish_time_ns': message.publish_time,
-                       't_s': (message.log_time - first_time) * 1e-9}
-                _flatten('', decode(file_index, schema, channel, message), row)
-                writers[channel.topic].writerow(row)
+        for channel, message, decoded in iter_decoded(path, topics):
+            row = {'log_time_ns': message.log_time, 'publish_time_ns': message.publish_time,
+                   't_s': (message.log_time - first_time) * 1e-9}
+            _flatten('', decoded, row)
+            writers[channel.topic].writerow(row)
     finally:
         for stream in streams:
             stream.close()

@@ -208,12 +208,13 @@ def _channel(name, sim, u, theta_ref):
     return y[Y[name.upper()]]
 
 
-def plot_takeoff(result, out_dir):
+def plot_takeoff(result, out_dir, title=None):
     """
     Write PNG time histories of a takeoff to ``out_dir``; return the list of paths.
 
     One figure ``takeoff.png`` with speed, pitch and alpha, elevator, gear loads, heights and
-    tail clearance, with the events marked (degrees and kt at this edge).
+    tail clearance, with the events marked (degrees and kt at this edge). ``title`` replaces
+    the default title (rotation rate and target of the offline run).
 
     """
     import os
@@ -232,10 +233,15 @@ def plot_takeoff(result, out_dir):
     ax.set_ylabel('airspeed [kt]')
     ax = axes[0, 1]
     ax.plot(t, h['theta'] / DEG, label='pitch θ')
-    ax.plot(t, h['theta_ref'] / DEG, ':', label='pilot reference')
-    ax.plot(t, h['alpha'] / DEG, label='α')
+    if np.any(np.isfinite(h['theta_ref'])):
+        ax.plot(t, h['theta_ref'] / DEG, ':', label='pilot reference')
+    # alpha is meaningless at taxi speeds: drawn above 20 m/s
+    ax.plot(t, np.where(h['v_true'] > 20.0, h['alpha'], np.nan) / DEG, label='α (V > 20 m/s)')
     if np.any(np.isfinite(h['theta_limit'])):
-        ax.plot(t, h['theta_limit'] / DEG, 'r--', lw=0.9, label='tail-strike limit')
+        # the limit grows with height; drawn where the protection is engaged
+        near = h['h_gear'] < 10.0
+        ax.plot(t, np.where(near, h['theta_limit'], np.nan) / DEG, 'r--', lw=0.9,
+                label='tail-strike limit (wheels < 10 m)')
     ax.set_ylabel('angle [deg]')
     ax = axes[1, 0]
     ax.plot(t, h['delta_e'] / DEG, label='elevator (actual)')
@@ -263,8 +269,10 @@ def plot_takeoff(result, out_dir):
         ax.grid(True, alpha=0.3)
         ax.legend(loc='best', fontsize=8)
     marks = ', '.join(f'{k} {v["t_s"]:.1f} s' for k, v in result.events.items())
-    fig.suptitle(f'Takeoff, rotation {result.summary["rotation_rate_deg_s"]:.1f} deg/s to '
-                 f'{result.summary["target_pitch_deg"]:.1f} deg  ({marks})', fontsize=10)
+    if title is None:
+        title = (f'Takeoff, rotation {result.summary["rotation_rate_deg_s"]:.1f} deg/s to '
+                 f'{result.summary["target_pitch_deg"]:.1f} deg')
+    fig.suptitle(f'{title}  ({marks})', fontsize=10)
     fig.tight_layout()
     path = os.path.join(out_dir, 'takeoff.png')
     fig.savefig(path, dpi=110)

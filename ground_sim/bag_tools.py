@@ -1,0 +1,43 @@
+"""
+Offline analysis of a recorded run: time histories, events and plots from an MCAP file.
+
+Pure Python (no rclpy): messages are decoded from the schemas stored in the file
+(:func:`ground_sim.recording.iter_decoded`), assembled by :class:`ground_sim.flight_log.FlightLog`
+on the sim-time stamps, and handed to the offline takeoff's event detection and plots.
+"""
+
+from ground_sim.flight_log import FlightLog
+from ground_sim.flight_log import TOPICS
+from ground_sim.recording import iter_decoded
+from ground_sim.takeoff import events_from_history
+from ground_sim.takeoff import plot_takeoff
+from ground_sim.takeoff import TakeoffResult
+
+
+def flight_log(path):
+    """Read the sim's named vectors of a recording into a :class:`FlightLog`."""
+    log = FlightLog()
+    for channel, _, msg in iter_decoded(path, topics=TOPICS):
+        stamp = msg.header.stamp
+        log.on_vector(channel.topic, stamp.sec + 1e-9 * stamp.nanosec, msg.name, msg.position)
+    return log
+
+
+def takeoff_from_bag(path, vr):
+    """
+    The :class:`~ground_sim.takeoff.TakeoffResult` of a recorded run.
+
+    ``vr`` [m/s] is the rotation speed used to find the V_R event.
+
+    """
+    history = flight_log(path).history()
+    events, summary = events_from_history(history, vr)
+    return TakeoffResult(events, summary, history, '')
+
+
+def plot_bag(path, out_dir, vr):
+    """Write the time-history PNG of a recorded run; returns (paths, result)."""
+    result = takeoff_from_bag(path, vr)
+    if len(result.history['t']) == 0:
+        raise ValueError(f'{path}: no /ground_sim/outputs messages to plot')
+    return plot_takeoff(result, out_dir, title=f'Recorded run {path}'), result

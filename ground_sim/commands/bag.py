@@ -1,0 +1,63 @@
+"""``ground-sim bag {info,plot,export}``: recorded MCAP runs without ROS."""
+
+from ground_sim.cli import print_json
+
+
+def add_parser(sub):
+    """Register the sub-command and its three actions."""
+    p = sub.add_parser('bag', help='inspect, plot or export a recorded MCAP run')
+    acts = p.add_subparsers(dest='action', required=True)
+    a = acts.add_parser('info', help='topics, types, counts, duration, rates')
+    a.add_argument('file')
+    a.add_argument('--json', action='store_true')
+    a = acts.add_parser('plot', help='PNG time histories of the takeoff')
+    a.add_argument('file')
+    a.add_argument('--out', required=True, metavar='DIR')
+    a.add_argument('--aircraft', help='aircraft YAML, for V_R (default file)')
+    a.add_argument('--json', action='store_true')
+    a = acts.add_parser('export', help='one CSV per topic')
+    a.add_argument('file')
+    a.add_argument('--csv', required=True, metavar='DIR')
+    a.add_argument('--topics', nargs='+', default=None)
+    a.add_argument('--json', action='store_true')
+    p.set_defaults(func=run)
+
+
+def run(args):
+    """Dispatch the action."""
+    if args.action == 'info':
+        from ground_sim.recording import bag_info
+        info = bag_info(args.file)
+        if args.json:
+            print_json(info)
+            return 0
+        print(f'{", ".join(info["files"])}: {info["size_bytes"] / 1e6:.2f} MB, '
+              f'{info["message_count"]} messages, {info["duration"]:.2f} s, '
+              f'profile {info["profile"]!r}{", TRUNCATED" if info["truncated"] else ""}')
+        print(f'  {"topic":40s} {"type":34s} {"count":>8s} {"rate [Hz]":>10s}')
+        for topic, t in sorted(info['topics'].items()):
+            print(f'  {topic:40s} {t["type"]:34s} {t["count"]:8d} {t["rate_hz"] or 0:10.1f}')
+        return 0
+    if args.action == 'plot':
+        from ground_sim.bag_tools import plot_bag
+        from ground_sim.params import load_aircraft
+        from ground_sim.trim import rotation_speed
+        paths, result = plot_bag(args.file, args.out,
+                                 rotation_speed(load_aircraft(args.aircraft)))
+        if args.json:
+            print_json({'plots': paths, 'events': result.events, 'summary': result.summary})
+            return 0
+        for name, e in result.events.items():
+            print(f'  {name:20s} t {e["t_s"]:8.2f} s  x {e["x_m"]:8.1f} m  '
+                  f'CAS {e["v_cal_kt"]:6.1f} kt')
+        for p in paths:
+            print(f'  plot: {p}')
+        return 0
+    from ground_sim.recording import export_csv
+    files = export_csv(args.file, args.csv, args.topics)
+    if args.json:
+        print_json(files)
+        return 0
+    for topic, path in sorted(files.items()):
+        print(f'  {topic:40s} -> {path}')
+    return 0

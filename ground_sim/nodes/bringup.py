@@ -1,0 +1,291 @@
+"""
+``ground-sim up``: start the simulator, the control-law node, a pilot and the recorder together.
+
+Each executable runs in its own process (a crash or a slow callback in one does not stall
+the others' executors), exactly as a launch file would start them, so a full-ROS user can
+reproduce it with their own launch file. This process is itself a small ROS node
+(``bringup``): it waits until every node is up, then starts the simulation clock (the
+simulator starts ``paused`` and is switched to ``realtime`` or ``fast`` through its
+``clock_mode`` parameter), prints a progress line, follows the run on the sim's topics
+(:class:`ground_sim.flight_log.FlightLog`), and ends when the pilot's profile is done (the
+scripted pilot exits), the simulation terminates, the time limit passes, or on Ctrl-C.
+Children are stopped with SIGINT (the recorder last, so that it closes its file cleanly),
+then SIGKILL after a timeout. At the end it prints a one-screen summary of the takeoff and
+writes the plots.
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from rcl_interfaces.msg import Parameter
+from rcl_interfaces.msg import ParameterType
+from rcl_interfaces.msg import ParameterValue
+from rcl_interfaces.srv import SetParameters
+import rclpy
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from rclpy.qos import ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+from ground_sim.flight_log import FlightLog
+from ground_sim.flight_log import TOPICS
+from ground_sim.params import config_path
+
+STOP_TIMEOUT = 8.0   # [s] wall time a child gets to exit after SIGINT
+
+
+def ros_environment():
+    """The environment for the children: DDS on this machine, a domain of its own if unset."""
+    env = dict(os.environ)
+    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    env.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 100))
+    return env
+
+
+def node_commands(clock, pilot, profile, record, fbw, aircraft=None):
+    """
+    The child processes to start: list of (name, argv).
+
+    Parameters
+    ----------
+    clock : str
+        'realtime' or 'fast'.
+    pilot : str
+        'scripted' or 'joystick'.
+    profile : str
+        Scripted-pilot profile (``config/pilots/<name>.yaml`` or a path).
+    record : str or None
+        MCAP path for the recorder (no recorder when None).
+    fbw : bool
+        Start the control-law node.
+    aircraft : str, optional
+        Aircraft YAML for the sim and the pilot.
+
+    """
+    py = sys.executable
+    sim_time = ['-p', 'use_sim_time:=true'] if clock == 'fast' else []
+    ac = ['-p', f'aircraft:={aircraft}'] if aircraft else []
+    cmds = []
+    if record:
+        cmds.append(('recorder', [py, '-m', 'ground_sim.nodes.recorder_node', '-o', record]))
+    cmds.append(('sim_node', [py, '-m', 'ground_sim.nodes.sim_node', '--ros-args',
+                              '--params-file', config_path('sim.yaml'),
+                              '-p', 'clock_mode:=paused'] + ac))
+    if fbw:
+        cmds.append(('fbw_node', [py, '-m', 'ground_sim.nodes.fbw_node', '--ros-args']
+                     + sim_time))
+    if pilot == 'scripted':
+        cmds.append(('scripted_pilot', [py, '-m', 'ground_sim.nodes.scripted_pilot_node',
+                                        '--ros-args', '-p', f'profile:={profile}'] + ac))
+    else:
+        cmds.append(('joystick', [py, '-m', 'ground_sim.nodes.joystick_node']))
+    return cmds
+
+
+class Children:
+    """Start and stop a group of child processes (SIGINT, then SIGKILL)."""
+
+    def __init__(self, env, log_dir):
+        self.env = env
+        self.log_dir = log_dir
+        self.procs = {}
+
+    def start(self, name, argv):
+        """Start ``argv`` with its output in ``<log_dir>/<name>.log``."""
+        os.makedirs(self.log_dir, exist_ok=True)
+        log = open(os.path.join(self.log_dir, f'{name}.log'), 'w', encoding='utf-8')
+        self.procs[name] = subprocess.Popen(argv, env=self.env, stdout=log,
+                                            stderr=subprocess.STDOUT,
+                                            stdin=subprocess.DEVNULL)
+        log.close()
+
+    def exited(self):
+        """{name: return code} of the children that have ended."""
+        return {n: p.returncode for n, p in self.procs.items() if p.poll() is not None}
+
+    def stop(self, order):
+        """Stop the children in ``order`` (the rest after), each SIGINT then SIGKILL."""
+        names = [n for n in order if n in self.procs] + [n for n in self.procs
+                                                         if n not in order]
+        codes = {}
+        for n in names:
+            p = self.procs[n]
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+                try:
+                    p.wait(STOP_TIMEOUT)
+                except subprocess.TimeoutExpired:
+                    p.kill()
+                    p.wait()
+            codes[n] = p.returncode
+        return codes
+
+    def tail(self, name, lines=5):
+        """Last lines of a child's log (for error messages)."""
+        try:
+            with open(os.path.join(self.log_dir, f'{name}.log'), encoding='utf-8') as fh:
+                return ''.join(fh.readlines()[-lines:])
+        except OSError:
+            return ''
+
+
+class BringUp(Node):
+    """The watcher node: readiness, clock start, progress and the flight log."""
+
+    def __init__(self):
+        super().__init__('bringup')
+        self.log = FlightLog()
+        self.phase = ''
+        self.t_sim = 0.0
+        qos = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+        for topic in TOPICS:
+            self.create_subscription(JointState, topic,
+                                     lambda m, t=topic: self._on_vector(t, m), qos)
+        self.create_subscription(String, '/pilot/phase', self._on_phase, 10)
+        self.set_params = self.create_client(SetParameters, '/ground_sim/set_parameters')
+
+    def _on_vector(self, topic, msg):
+        t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        self.log.on_vector(topic, t, msg.name, msg.position)
+        if topic == '/ground_sim/outputs':
+            self.t_sim = t
+
+    def _on_phase(self, msg):
+        self.phase = msg.data
+
+    def spin_for(self, executor, seconds):
+        """Serve callbacks for ``seconds`` [s] of wall time."""
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=min(0.05, max(end - time.monotonic(), 0.0)))
+
+    def ready(self, expected_nodes):
+        """True when every expected node is visible and the sim's parameters service is up."""
+        names = {n for n, _ in self.get_node_names_and_namespaces()}
+        return set(expected_nodes) <= names and self.set_params.service_is_ready()
+
+    def set_clock_mode(self, executor, mode, timeout=5.0):
+        """Set the simulator's ``clock_mode`` parameter; returns (ok, reason)."""
+        req = SetParameters.Request()
+        req.parameters = [Parameter(name='clock_mode', value=ParameterValue(
+            type=ParameterType.PARAMETER_STRING, string_value=mode))]
+        future = self.set_params.call_async(req)
+        end = time.monotonic() + timeout
+        while not future.done() and time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+        if not future.done():
+            return False, 'no answer from /ground_sim/set_parameters'
+        res = future.result().results[0]
+        return bool(res.successful), res.reason
+
+
+NODE_NAMES = {'sim_node': 'ground_sim', 'fbw_node': 'fbw', 'scripted_pilot': 'scripted_pilot',
+              'joystick': 'joystick', 'recorder': 'recorder'}
+
+
+def run_bringup(clock='realtime', pilot='scripted', profile='normal_takeoff_fbw', record=None,
+                fbw=True, aircraft=None, t_max=180.0, log_dir='out/up/logs', progress=True,
+                ready_timeout=60.0, fast_forward_until=None):
+    """
+    Run the bring-up; return (history, info) with the flight log's time histories.
+
+    ``info`` has the children's exit codes, the pilot's last phase, why the run ended and
+    the recording path. Raises RuntimeError when a node does not come up.
+
+    The simulator does not wait for the control-law node, which cannot keep its period at
+    10x real time on two cores; so in ``fast`` mode with the FBW the sim runs fast only
+    until the airspeed ``fast_forward_until`` [m/s] (the ground roll, where the law holds
+    the nose wheel down and its integrator at zero) and then in real time.
+
+    """
+    env = ros_environment()
+    os.environ.update({k: env[k] for k in ('ROS_AUTOMATIC_DISCOVERY_RANGE', 'ROS_DOMAIN_ID')})
+    children = Children(env, log_dir)
+    cmds = node_commands(clock, pilot, profile, record, fbw, aircraft)
+    if fast_forward_until is None:
+        from ground_sim.params import load_aircraft
+        from ground_sim.trim import rotation_speed
+        fast_forward_until = rotation_speed(load_aircraft(aircraft)) - 8.0
+    rclpy.init()
+    node = BringUp()
+    executor = rclpy.executors.SingleThreadedExecutor()
+    executor.add_node(node)
+    info = {'record': record, 'clock': clock, 'domain_id': env['ROS_DOMAIN_ID'],
+            'log_dir': log_dir}
+    reason = ''
+    try:
+        for name, argv in cmds:
+            children.start(name, argv)
+        expected = [NODE_NAMES[n] for n, _ in cmds]
+        end = time.monotonic() + ready_timeout
+        while not node.ready(expected):
+            node.spin_for(executor, 0.2)
+            dead = children.exited()
+            if dead:
+                n, code = next(iter(dead.items()))
+                raise RuntimeError(f'{n} exited with code {code} during start-up:\n'
+                                   f'{children.tail(n)}')
+            if time.monotonic() > end:
+                missing = set(expected) - {n for n, _ in node.get_node_names_and_namespaces()}
+                raise RuntimeError(f'nodes not up after {ready_timeout:.0f} s: '
+                                   f'{", ".join(sorted(missing)) or "sim parameters service"}')
+        node.spin_for(executor, 1.0)   # let the subscriptions match before the clock starts
+        ok, why = node.set_clock_mode(executor, clock)
+        if not ok:
+            raise RuntimeError(f'cannot start the sim clock: {why}')
+        t0 = time.monotonic()
+        last = 0.0
+        pilot_name = 'scripted_pilot' if pilot == 'scripted' else 'joystick'
+        switch_speed = fast_forward_until if (clock == 'fast' and fbw) else None
+        while True:
+            node.spin_for(executor, 0.1)
+            if switch_speed is not None and node.log.rows and \
+                    node.log.rows[-1]['v_true'] >= switch_speed:
+                ok, why = node.set_clock_mode(executor, 'realtime')
+                info['realtime_from_t_s'] = node.log.rows[-1]['t']
+                switch_speed = None
+            dead = children.exited()
+            if pilot_name in dead:
+                reason = (f'pilot profile done ({node.phase or "?"})' if dead[pilot_name] == 0
+                          else f'{pilot_name} exited with code {dead[pilot_name]}')
+                break
+            others = {n: c for n, c in dead.items() if n != pilot_name}
+            if others:
+                n, code = next(iter(others.items()))
+                reason = f'{n} exited with code {code}: {children.tail(n, 3)}'
+                break
+            if time.monotonic() - t0 > t_max:
+                reason = f'time limit {t_max:.0f} s'
+                break
+            if progress and time.monotonic() - last > 0.5:
+                last = time.monotonic()
+                _progress(node)
+    except KeyboardInterrupt:
+        reason = 'interrupted (Ctrl-C)'
+    finally:
+        if progress:
+            sys.stderr.write('\n')
+        node.spin_for(executor, 0.3)
+        order = ['scripted_pilot', 'joystick', 'fbw_node', 'sim_node', 'recorder']
+        info['exit_codes'] = children.stop(order)
+        node.destroy_node()
+        rclpy.try_shutdown()
+    info['reason'] = reason
+    info['phase'] = node.phase
+    return node.log.history(), info
+
+
+def _progress(node):
+    rows = node.log.rows
+    if not rows:
+        sys.stderr.write('\r  waiting for the simulator ...')
+        return
+    r = rows[-1]
+    sys.stderr.write(f'\r  t {r["t"]:6.1f} s  CAS {r["v_cal"] / 0.514444:6.1f} kt  '
+                     f'pitch {r["theta"] * 57.29578:5.1f} deg  wheels {r["h_gear"]:6.1f} m  '
+                     f'tail {r["tail_clearance"]:5.2f} m  phase {node.phase:12s}')
+    sys.stderr.flush()

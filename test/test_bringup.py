@@ -1,0 +1,84 @@
+"""The one-command bring-up: sim + fbw + scripted pilot + recorder, then the bag tools.
+
+Runs ``ground-sim up --clock fast --record`` as a subprocess (DDS on loopback, private
+domain), then reads its MCAP with ``ground-sim bag info/plot/export`` and with the
+independent ``rosbags`` reader.
+"""
+
+import json
+import os
+import random
+import subprocess
+import sys
+
+import pytest
+
+from ground_sim.cli import main
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+
+@pytest.fixture(scope='module')
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp('up')
+    bag = out / 'run.mcap'
+    env = dict(os.environ)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env.setdefault('ROS_DOMAIN_ID', str(random.randint(100, 199)))
+    env.setdefault('ROS_LOG_DIR', str(out / 'ros_log'))
+    r = subprocess.run([sys.executable, '-m', 'ground_sim.cli', 'up', '--clock', 'fast',
+                        '--record', str(bag), '--out', str(out), '--json', '--t-max', '150'],
+                       env=env, capture_output=True, text=True, timeout=240)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return json.loads(r.stdout), bag, out
+
+
+def test_bringup_flies_a_complete_takeoff(run):
+    result, bag, out = run
+    ev = result['events']
+    assert list(ev) == ['v_r', 'nose_wheel_liftoff', 'main_gear_liftoff', 'screen_35ft']
+    s = result['summary']
+    assert 3.0 <= s['liftoff_after_v_r_s'] <= 5.0
+    assert not s['tail_strike'] and s['max_pitch_deg'] < 9.0
+    assert result['end_reason'].startswith('pilot profile done')
+    # every child stopped by SIGINT exits cleanly (recorder closed its file)
+    codes = result['info']['exit_codes']
+    assert codes['scripted_pilot'] == 0 and codes['recorder'] == 0, codes
+    assert (out / 'takeoff.png').stat().st_size > 20000
+
+
+def test_bag_info_plot_export_of_the_run(run, capsys, tmp_path):
+    _, bag, _ = run
+    assert main(['bag', 'info', str(bag), '--json']) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert not info['truncated'] and info['profile'] == 'ros2'
+    topics = info['topics']
+    for t in ('/ground_sim/outputs', '/ground_sim/state', '/ground_sim/odom', '/fbw/status',
+              '/joy', '/clock', '/ground_sim/cmd/surfaces'):
+        assert topics[t]['count'] > 50, t
+    assert main(['bag', 'plot', str(bag), '--out', str(tmp_path), '--json']) == 0
+    plot = json.loads(capsys.readouterr().out)
+    assert 'screen_35ft' in plot['events']
+    assert (tmp_path / 'takeoff.png').stat().st_size > 20000
+    assert main(['bag', 'export', str(bag), '--csv', str(tmp_path / 'csv'), '--topics',
+                 '/ground_sim/outputs', '--json']) == 0
+    files = json.loads(capsys.readouterr().out)
+    with open(files['/ground_sim/outputs'], encoding='utf-8') as fh:
+        header = fh.readline()
+        rows = sum(1 for _ in fh)
+    assert 'position.tail_clearance' in header
+    assert rows == topics['/ground_sim/outputs']['count']
+
+
+def test_rosbags_reads_every_field_of_the_run(run):
+    from rosbags.highlevel import AnyReader
+    from pathlib import Path
+    _, bag, _ = run
+    n = 0
+    with AnyReader([Path(bag)]) as reader:
+        conns = [c for c in reader.connections if c.topic == '/ground_sim/state']
+        for conn, _, raw in reader.messages(connections=conns):
+            msg = reader.deserialize(raw, conn.msgtype)
+            assert list(msg.name)[:3] == ['p', 'q', 'r'] and len(msg.position) == 12
+            n += 1
+    assert n > 50
