@@ -14,6 +14,7 @@ import argparse
 import functools
 import importlib
 import re
+import signal
 import sys
 import time
 from typing import Dict
@@ -33,6 +34,7 @@ from rclpy.qos import DurabilityPolicy
 from rclpy.qos import HistoryPolicy
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 
 from ground_sim import recording
 
@@ -408,7 +410,12 @@ def main(args=None) -> int:
     argv = list(sys.argv if args is None else args)
     own, ros = split_ros_args(argv[1:])
     options = parse_args(own)
-    rclpy.init(args=argv[:1] + ros)
+    # SIGINT/SIGTERM only set a flag: a KeyboardInterrupt raised inside a callback could
+    # land in the middle of writing a chunk and leave a corrupt file.
+    rclpy.init(args=argv[:1] + ros, signal_handler_options=SignalHandlerOptions.NO)
+    stop = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.append(True))
     node = None
     code = 0
     try:
@@ -421,7 +428,7 @@ def main(args=None) -> int:
         executor.add_node(node)
         # A spin_once loop, not spin(): EventsExecutor.spin() in this rclpy busy-loops
         # without running timers and never returns (measured here).
-        while rclpy.ok():
+        while rclpy.ok() and not stop:
             executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
