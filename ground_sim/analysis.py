@@ -64,6 +64,7 @@ MODELS = (
     ('air_roll', 'air_roll', 'central', 'in air roll (h_cg 5 m)'),
     ('free_air', 'free_air', 'central', 'free air (300 m)'),
 )
+_LABELS = {k: lab for k, _, _, lab in MODELS}   # key -> legend label
 
 #: Fig. 5 and 6 show the paper's three cases; free air is drawn as a reference
 FIG_MODELS = ('nwlo_on', 'nwlo_off', 'ground_roll', 'air_roll', 'free_air')
@@ -259,9 +260,8 @@ def paper_statements(res):
         both = {k: (any(e['real'] > 0 for e in modes(m[k])),
                     any(e['real'] < 0 for e in modes(m[k]))) for k in keys}
         ok = all(a and b for a, b in both.values())
-        names = {k: lab for k, _, _, lab in MODELS}
         unstable = '; '.join(
-            f'{names[k]}: unstable ' + ', '.join(
+            f'{_LABELS[k]}: unstable ' + ', '.join(
                 _eig_text(e) for e in modes(m[k]) if e['real'] > 0) for k in keys)
         out.append({
             'paper': 'From nose wheel lift-off until the end of rotation the aircraft exhibits '
@@ -317,14 +317,17 @@ def _figure(rows, cols, size):
     return fig, axes
 
 
-def _scatter_eigs(ax, res, keys, labels):
-    for key in keys:
-        if key not in res.models:
-            continue
-        lam = np.linalg.eigvals(res.models[key].A)
+def _present(res, keys):
+    """(key, longitudinal model) of each of ``keys`` that ``res`` has, in order."""
+    return [(key, res.models[key]) for key in keys if key in res.models]
+
+
+def _scatter_eigs(ax, res, keys):
+    for key, lm in _present(res, keys):
+        lam = np.linalg.eigvals(lm.A)
         ax.plot(lam.real, lam.imag, linestyle='none', marker=_MARKERS[key], ms=7, mew=1.6,
                 mfc='none' if _MARKERS[key] not in ('x',) else _COLORS[key],
-                color=_COLORS[key], label=labels[key])
+                color=_COLORS[key], label=_LABELS[key])
     ax.axvline(0.0, color='k', lw=0.8)
     ax.axhline(0.0, color='k', lw=0.5)
     ax.grid(True, alpha=0.4)
@@ -347,11 +350,10 @@ def plot_eigenvalues(res, path, title=None, keys=FIG_MODELS):
         Keys of :data:`MODELS` to draw.
 
     """
-    labels = {k: lab for k, _, _, lab in MODELS}
     fig, axes = _figure(1, 3, (15.0, 5.2))
-    lams = [lam for k in keys if k in res.models for lam in np.linalg.eigvals(res.models[k].A)]
+    lams = [lam for _, lm in _present(res, keys) for lam in np.linalg.eigvals(lm.A)]
     for ax in axes[0]:
-        _scatter_eigs(ax, res, keys, labels)
+        _scatter_eigs(ax, res, keys)
     axes[0, 0].set_title('all longitudinal eigenvalues')
     im = max([abs(lam.imag) for lam in lams if abs(lam.real) < 2.0] + [1.0])
     axes[0, 1].set_xlim(-2.0, 1.0)
@@ -384,15 +386,12 @@ def plot_bode(res, output, path, inp='delta_e', keys=FIG_MODELS, omega=None):
 
     """
     omega = np.logspace(-2, 2, 600) if omega is None else np.asarray(omega)
-    labels = {k: lab for k, _, _, lab in MODELS}
     fig, axes = _figure(2, 1, (9.0, 7.5))
     unit = '(deg/s)/deg' if output == 'q' else 'deg/deg'
     sym = {'q': 'q', 'theta': 'θ'}.get(output, output)
-    for key in keys:
-        if key not in res.models:
-            continue
-        mag, ph = bode(res.models[key], output, inp, omega, anchor='high')
-        kw = dict(color=_COLORS[key], ls=_STYLES[key], lw=1.6, label=labels[key])
+    for key, lm in _present(res, keys):
+        mag, ph = bode(lm, output, inp, omega, anchor='high')
+        kw = dict(color=_COLORS[key], ls=_STYLES[key], lw=1.6, label=_LABELS[key])
         axes[0, 0].semilogx(omega, mag, **kw)
         axes[1, 0].semilogx(omega, ph, **kw)
     axes[0, 0].set_ylabel(f'|{sym}/δe| [dB of {unit}]')
@@ -422,7 +421,6 @@ def plot_envelope_eigenvalues(results, path):
     path : str
 
     """
-    labels = {k: lab for k, _, _, lab in MODELS}
     n = len(results)
     cols = 2
     rows = (n + 1) // 2
@@ -430,7 +428,7 @@ def plot_envelope_eigenvalues(results, path):
     keys = ('nwlo_on', 'nwlo_off', 'ground_roll', 'air_roll')
     for k, res in enumerate(results):
         ax = axes[k // cols, k % cols]
-        _scatter_eigs(ax, res, keys, labels)
+        _scatter_eigs(ax, res, keys)
         ax.set_xlim(-2.0, 1.0)
         ax.set_ylim(-14.0, 14.0)
         ax.set_title(f'{res.name}, V_R {res.speed:.1f} m/s', fontsize=10)
@@ -611,30 +609,24 @@ def _table1(res):
 
 
 def _modes_table(res, keys):
-    labels = {k: lab for k, _, _, lab in MODELS}
     lines = ['| Model | eigenvalue [1/s] | ω_n [rad/s] | ζ [-] | τ = 1/abs(Re) [s] | '
              'period [s] | label |', '|---|---|---|---|---|---|---|']
-    for key in keys:
-        if key not in res.models:
-            continue
-        for e in modes(res.models[key]):
-            lines.append(f'| {labels[key]} | {_eig_text(e)} | {e["wn"]:.3f} | '
+    for key, lm in _present(res, keys):
+        for e in modes(lm):
+            lines.append(f'| {_LABELS[key]} | {_eig_text(e)} | {e["wn"]:.3f} | '
                          f'{_fmt(e["zeta"])} | {_fmt(e["tau"], ".2f")} | '
                          f'{_fmt(e["period"], ".2f")} | {e["label"]} |')
     return lines
 
 
 def _margins_table(res, keys):
-    labels = {k: lab for k, _, _, lab in MODELS}
     lines = ['| Model | loop | gain margin [dB] at ω [rad/s] | phase margin [deg] at ω '
              '[rad/s] | open-loop RHP poles | closed loop stable |',
              '|---|---|---|---|---|---|']
-    for key in keys:
-        if key not in res.models:
-            continue
+    for key, lm in _present(res, keys):
         for out, k in LOOP_GAINS:
-            m = loop_margins(res.models[key], out, 'delta_e', gain=k)
-            lines.append(f'| {labels[key]} | δe = {k:g}·{out} | '
+            m = loop_margins(lm, out, 'delta_e', gain=k)
+            lines.append(f'| {_LABELS[key]} | δe = {k:g}·{out} | '
                          f'{_fmt(m["gain_margin_db"], ".1f")} at '
                          f'{_fmt(m["phase_crossover"], ".3f")} | '
                          f'{_fmt(m["phase_margin_deg"], ".1f")} at '
@@ -644,12 +636,11 @@ def _margins_table(res, keys):
 
 
 def _checks_table(res):
-    labels = {k: lab for k, _, _, lab in MODELS}
     lines = ['| Model | max_rel_change (12 states) | max_asymmetry | smooth (12 states) | '
              'smooth (longitudinal) | contact |', '|---|---|---|---|---|---|']
     for key, lm in res.full.items():
         lo = res.models[key]
-        lines.append(f'| {labels[key]} | {lm.max_rel_change:.2g} | {lm.max_asymmetry:.2g} | '
+        lines.append(f'| {_LABELS[key]} | {lm.max_rel_change:.2g} | {lm.max_asymmetry:.2g} | '
                      f'{lm.smooth} | {lo.smooth} (rel {lo.max_rel_change:.2g}, asym '
                      f'{lo.max_asymmetry:.2g}) | {", ".join(lm.contact) or "airborne"} |')
     return lines

@@ -11,7 +11,7 @@ import importlib
 import json
 import sys
 
-import numpy as np
+from ground_sim.jsonable import to_jsonable
 
 #: sub-command modules under ground_sim.commands, in the order of ``--help``
 COMMANDS = ('equilibrium', 'takeoff', 'trim', 'linearize', 'analyze', 'design-sas', 'up', 'bag')
@@ -19,24 +19,6 @@ COMMANDS = ('equilibrium', 'takeoff', 'trim', 'linearize', 'analyze', 'design-sa
 
 class CommandError(Exception):
     """A sub-command failed in a way the user can act on; printed without a traceback."""
-
-
-def to_jsonable(obj):
-    """Convert numpy scalars/arrays (and nested containers) to plain JSON types."""
-    if isinstance(obj, dict):
-        return {str(k): to_jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [to_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return to_jsonable(obj.tolist())
-    if isinstance(obj, (np.floating, float)):
-        v = float(obj)
-        return v if np.isfinite(v) else None
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    return obj
 
 
 def print_json(obj):

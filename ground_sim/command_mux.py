@@ -166,6 +166,19 @@ class CommandMux:
         self.last_rejection = f'{what}: {exc}'
         raise CommandRejected(self.last_rejection) from None
 
+    def _pair_command(self, what, values, t):
+        """Count, check and clamp a [left, right] command into [0, 1]: (pair, t [s], clamped)."""
+        self.counts[what]['received'] += 1
+        try:
+            left, right = _pair(values, what)
+        except (CommandRejected, TypeError, ValueError) as exc:
+            self._reject(what, exc)
+        pair = (_clamp(left, 0.0, 1.0), _clamp(right, 0.0, 1.0))
+        stamp = float(t)
+        clamped = pair != (left, right)
+        self.counts[what]['clamped'] += clamped
+        return pair, stamp, clamped
+
     def throttle(self, values, t):
         """
         Take a ``[left, right]`` throttle command [0, 1] received at sim time ``t`` [s].
@@ -181,15 +194,7 @@ class CommandMux:
             Wrong length or a non-finite entry (the previous command stays).
 
         """
-        self.counts['throttle']['received'] += 1
-        try:
-            left, right = _pair(values, 'throttle')
-        except (CommandRejected, TypeError, ValueError) as exc:
-            self._reject('throttle', exc)
-        self._throttle = (_clamp(left, 0.0, 1.0), _clamp(right, 0.0, 1.0))
-        self._t_throttle = float(t)
-        clamped = self._throttle != (left, right)
-        self.counts['throttle']['clamped'] += clamped
+        self._throttle, self._t_throttle, clamped = self._pair_command('throttle', values, t)
         return clamped
 
     def brakes(self, values, t):
@@ -207,15 +212,7 @@ class CommandMux:
             Wrong length or a non-finite entry (the previous command stays).
 
         """
-        self.counts['brakes']['received'] += 1
-        try:
-            left, right = _pair(values, 'brakes')
-        except (CommandRejected, TypeError, ValueError) as exc:
-            self._reject('brakes', exc)
-        self._brakes = (_clamp(left, 0.0, 1.0), _clamp(right, 0.0, 1.0))
-        self._t_brakes = float(t)
-        clamped = self._brakes != (left, right)
-        self.counts['brakes']['clamped'] += clamped
+        self._brakes, self._t_brakes, clamped = self._pair_command('brakes', values, t)
         return clamped
 
     def surfaces(self, names, positions, t):

@@ -40,6 +40,7 @@ import math
 
 import numpy as np
 
+from ground_sim.jsonable import to_jsonable
 from ground_sim.model import layout as ly
 from ground_sim.model.gear import P_ATM
 from ground_sim.model.gear import V_SEAL
@@ -330,7 +331,7 @@ class LinearModel:
         dict
 
         """
-        return _jsonable({
+        return to_jsonable({
             'case': self.case,
             'A': self.A, 'B': self.B, 'C': self.C, 'D': self.D,
             'state_names': list(self.state_names), 'input_names': list(self.input_names),
@@ -420,23 +421,6 @@ def _indices(names, available, what):
 def _sysname(case):
     name = ''.join(c if c.isalnum() else '_' for c in case).strip('_')
     return name or None
-
-
-def _jsonable(obj):
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        v = float(obj)
-        return v if math.isfinite(v) else None
-    return obj
 
 
 def _label(lam, share, on_ground, scale):

@@ -53,12 +53,10 @@ from dataclasses import replace
 import math
 import time
 
-import rclpy
 from rcl_interfaces.msg import FloatingPointRange
 from rcl_interfaces.msg import IntegerRange
 from rcl_interfaces.msg import ParameterDescriptor
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.executors import ExternalShutdownException
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
@@ -74,6 +72,7 @@ from ground_sim.control_laws import TailGeometry
 from ground_sim.fbw import fallback_mapping
 from ground_sim.fbw import FbwLoop
 from ground_sim.fbw import STATUS_NAMES
+from ground_sim.nodes._run import run_node
 from ground_sim.params import load_aircraft
 from ground_sim.pilot import load_mapping
 
@@ -279,6 +278,14 @@ class FbwNode(Node):
         self._was_stale = tick.stale
 
 
+def _spin(node, executor):
+    # spin_once with a timeout, not spin(): EventsExecutor.spin() holds the GIL, burns a
+    # core and ignores SIGINT in this rclpy
+    while node.context.ok():
+        executor.spin_once(timeout_sec=0.1)
+    return 0
+
+
 def main(args=None):
     """
     Run the ``fbw`` node until SIGINT.
@@ -289,22 +296,7 @@ def main(args=None):
         Command-line arguments for ``rclpy.init`` (``--ros-args ...``).
 
     """
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = FbwNode()
-        executor = make_executor(node.executor_kind)
-        executor.add_node(node)
-        # spin_once with a timeout, not spin(): EventsExecutor.spin() holds the GIL, burns a
-        # core and ignores SIGINT in this rclpy
-        while node.context.ok():
-            executor.spin_once(timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(FbwNode, lambda node: make_executor(node.executor_kind), _spin, args)
 
 
 if __name__ == '__main__':

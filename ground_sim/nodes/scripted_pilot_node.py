@@ -55,9 +55,7 @@ import rclpy
 from rcl_interfaces.msg import FloatingPointRange
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.duration import Duration
-from rclpy.executors import ExternalShutdownException
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.logging import get_logger
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy
 from rclpy.qos import QoSProfile
@@ -67,6 +65,7 @@ from sensor_msgs.msg import Joy
 from std_msgs.msg import Float64MultiArray
 from std_msgs.msg import String
 
+from ground_sim.nodes._run import run_node
 from ground_sim.params import AircraftDataError
 from ground_sim.params import load_aircraft
 from ground_sim.pilot import load_mapping
@@ -261,6 +260,15 @@ class ScriptedPilotNode(Node):
                 pass
 
 
+def _spin(node, executor):
+    while rclpy.ok() and not node.finished:
+        executor.spin_once(timeout_sec=0.1)
+    if not node.finished:
+        return 130
+    node.flush()
+    return 0
+
+
 def main(args=None):
     """
     Run the scripted pilot until its profile is done.
@@ -276,28 +284,8 @@ def main(args=None):
         0 when the profile is done, 1 on a start-up error, 130 when interrupted.
 
     """
-    rclpy.init(args=args)
-    node = None
-    code = 130
-    try:
-        node = ScriptedPilotNode()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        while rclpy.ok() and not node.finished:
-            executor.spin_once(timeout_sec=0.1)
-        if node.finished:
-            node.flush()
-            code = 0
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except StartupError as exc:
-        get_logger(NODE_NAME).fatal(f'cannot start: {exc}')
-        code = 1
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+    return run_node(ScriptedPilotNode, lambda node: SingleThreadedExecutor(), _spin, args,
+                    StartupError, NODE_NAME, interrupted=130)
 
 
 if __name__ == '__main__':

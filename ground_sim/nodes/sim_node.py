@@ -124,7 +124,6 @@ from rclpy.duration import Duration
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.exceptions import InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -148,6 +147,7 @@ from ground_sim.command_mux import SURFACES
 from ground_sim.loop_timing import LoopStats
 from ground_sim.loop_timing import Schedule
 from ground_sim.nodes import conversions
+from ground_sim.nodes._run import run_node
 from ground_sim.params import load_aircraft
 from ground_sim.pilot import JoystickError
 from ground_sim.pilot import load_mapping
@@ -914,26 +914,15 @@ def make_executor(kind, context=None):
     return SingleThreadedExecutor(context=context)
 
 
+def _spin(node, executor):
+    node.run(executor)
+    return 0
+
+
 def main(args=None):
     """Run the ``ground_sim`` node (console script ``sim_node``); returns the exit code."""
-    rclpy.init(args=args)
-    node = None
-    code = 0
-    try:
-        node = SimNode()
-        executor = make_executor(node.cfg.executor)
-        executor.add_node(node)
-        node.run(executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except StartupError as exc:
-        rclpy.logging.get_logger(NODE_NAME).fatal(f'cannot start: {exc}')
-        code = 1
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+    return run_node(SimNode, lambda node: make_executor(node.cfg.executor), _spin, args,
+                    StartupError, NODE_NAME)
 
 
 if __name__ == '__main__':
