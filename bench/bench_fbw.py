@@ -43,7 +43,6 @@ import math
 import os
 import platform
 import random
-import signal
 import statistics
 import subprocess
 import sys
@@ -51,13 +50,14 @@ import tempfile
 import time
 import timeit
 
+from _common import REPO
+from _common import ros_helpers
+
 REPEATS = 5
 N_STEP = 20_000
 N_TICK = 2_000
 STICK = 0.5                   # [-] aft stick of the step
 STEP_TIMEOUT = 0.2            # [s] wall time a step may take to show up
-HERE = os.path.dirname(os.path.abspath(__file__))
-REPO = os.path.dirname(HERE)
 
 
 def _median_us(fn, number):
@@ -159,30 +159,9 @@ def bench_node_tick():
     return out
 
 
-def _env():
-    env = dict(os.environ)
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    env.setdefault('ROS_DOMAIN_ID', str(random.randint(100, 199)))
-    env.setdefault('ROS_LOG_DIR', tempfile.mkdtemp(prefix='bench_fbw_log_'))
-    return env
-
-
 def _start(module, params, log):
-    args = [sys.executable, '-m', module, '--ros-args']
-    for k, v in params.items():
-        args += ['-p', f'{k}:={v}']
-    return subprocess.Popen(args, env=os.environ.copy(), stdout=log, stderr=subprocess.STDOUT,
-                            cwd=REPO)
-
-
-def _stop(proc):
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(5.0)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+    return ros_helpers.start_node(module, '--ros-args', *ros_helpers.param_args(params),
+                                  stdout=log, stderr=subprocess.STDOUT, cwd=REPO)
 
 
 def _pct(values, q):
@@ -281,12 +260,7 @@ def bench_latency(n_steps, log_dir, rate_hz=100):
         return t0
 
     def spin(seconds, until=None):
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            ex.spin_once(timeout_sec=0.001)
-            if until is not None and until():
-                return True
-        return until is None
+        return ros_helpers.spin_for(ex, seconds, until, period=0.001)
 
     stages = {k: [] for k in ('fbw_wait', 'fbw_pipeline', 'stick_to_command',
                               'command_to_state', 'stick_to_state')}
@@ -330,8 +304,8 @@ def bench_latency(n_steps, log_dir, rate_hz=100):
         ex.shutdown()
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
-        _stop(fbw)
-        _stop(sim)
+        ros_helpers.stop_node(fbw)
+        ros_helpers.stop_node(sim)
         for f in logs:
             f.close()
     out = {k: {'p50_ms': _pct(v, 0.50), 'p99_ms': _pct(v, 0.99),
@@ -362,7 +336,7 @@ def main(argv=None):
                         help='fbw and sim loop rate of the latency run [Hz]')
     parser.add_argument('--no-latency', action='store_true', help='step costs only')
     args = parser.parse_args(argv)
-    os.environ.update(_env())
+    os.environ.update(ros_helpers.ros_env(log_prefix='bench_fbw_log_'))
     cost = bench_step_cost()
     cost.update(bench_node_tick())
     print('| step cost | µs per call |\n|---|---|')

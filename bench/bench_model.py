@@ -28,7 +28,6 @@ Each timing is the best of ``REPEATS`` runs (the machine is shared); wall-clock 
 
 """
 
-import importlib.util
 import json
 import math
 import os
@@ -49,7 +48,8 @@ from ground_sim.state import U
 from ground_sim.state import X
 from ground_sim.state import Y
 
-HERE = os.path.dirname(os.path.abspath(__file__))
+from _common import load_peer
+
 REPEATS = 5
 DT = 1e-3                  # [s] physics step
 N_DERIV_JIT = 200_000      # derivative calls in the jitted loop
@@ -92,23 +92,6 @@ def _derivative_loop(n, xs, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, dxs, 
     xs[9] = u_b
     xs[7] = theta
     return acc
-
-
-def load_peer():
-    """
-    Import ``bench/jsbsim_peer.py`` by path.
-
-    Returns
-    -------
-    module
-        The JSBSim peer module.
-
-    """
-    spec = importlib.util.spec_from_file_location('jsbsim_peer',
-                                                  os.path.join(HERE, 'jsbsim_peer.py'))
-    peer = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(peer)
-    return peer
 
 
 def best_of(func, repeats=REPEATS):

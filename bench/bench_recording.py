@@ -8,9 +8,7 @@ part, which starts DDS processes on LOCALHOST and takes about half a minute).
 import argparse
 import os
 import random
-import signal
 import subprocess
-import sys
 import tempfile
 import time
 
@@ -19,6 +17,8 @@ from ground_sim.recording import iter_messages
 from ground_sim.recording import McapRosWriter
 from ground_sim.recording import offered_qos_profiles_yaml
 from ground_sim.recording import qos_profile
+
+from _common import ros_helpers
 
 JOINTS = 'sensor_msgs/msg/JointState'
 ODOM = 'nav_msgs/msg/Odometry'
@@ -85,10 +85,9 @@ def recorder_run(folder, rate, duration, executor):
     node = rclpy.create_node('bench_publisher', context=context)
     topic = f'/ground_sim/bench_{os.getpid()}/joint_states'     # nobody else's traffic
     publisher = node.create_publisher(JointState, topic, QoSProfile(depth=1000))
-    recorder = subprocess.Popen(
-        [sys.executable, '-m', 'ground_sim.nodes.recorder_node', '-o', path, '--topics', topic,
-         '--discovery-period', '0.2', '--executor', executor],
-        env=dict(os.environ), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    recorder = ros_helpers.start_node(
+        'ground_sim.nodes.recorder_node', '-o', path, '--topics', topic, '--discovery-period',
+        '0.2', '--executor', executor, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     published = 0
     try:
         deadline = time.monotonic() + 20.0
@@ -111,12 +110,7 @@ def recorder_run(folder, rate, duration, executor):
         achieved = published / ((time.monotonic_ns() - t0) * 1e-9)
         time.sleep(1.0)
     finally:
-        recorder.send_signal(signal.SIGINT)
-        try:
-            recorder.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            recorder.kill()
-            recorder.wait()
+        ros_helpers.stop_node(recorder, timeout=15)
         node.destroy_node()
         rclpy.try_shutdown(context=context)
     recorded = bag_info(path)['message_count']
@@ -147,9 +141,7 @@ def main():
                   f'{info_ms:14.1f}')
         if options.no_ros:
             return
-        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-        os.environ.setdefault('ROS_DOMAIN_ID', str(random.randint(100, 199)))
-        os.environ.setdefault('ROS_LOG_DIR', os.path.join(folder, 'ros_log'))
+        os.environ.update(ros_helpers.ros_env(log_dir=os.path.join(folder, 'ros_log')))
         print(f'\nrecorder node, JointState published from another process for '
               f'{options.duration:g} s per rate')
         print(f'{"executor":>9} {"asked [msg/s]":>14} {"achieved [msg/s]":>17} '

@@ -38,14 +38,15 @@ import json
 import math
 import os
 import random
-import signal
 import subprocess
 import sys
 import time
 
 import numpy as np
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from _common import REPO
+from _common import ros_helpers
+
 CLK_TCK = os.sysconf('SC_CLK_TCK')
 
 
@@ -146,17 +147,6 @@ def bare_timer_main(rate, executor, start_at, seconds):
     print(json.dumps(out), flush=True)
     node.destroy_node()
     rclpy.try_shutdown()
-
-
-def stop(proc):
-    """Stop a child with SIGINT, then SIGKILL after 5 s."""
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=5.0)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
 
 
 class Client:
@@ -276,10 +266,7 @@ def run(args):
 
     from ground_sim.params import load_aircraft
     from ground_sim.trim import rotation_speed
-    env = dict(os.environ)
-    env.setdefault('ROS_DOMAIN_ID', str(random.randint(100, 199)))
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    env.setdefault('ROS_LOG_DIR', os.path.join('/tmp', f'bench_sim_node_{os.getpid()}'))
+    env = ros_helpers.ros_env(log_dir=os.path.join('/tmp', f'bench_sim_node_{os.getpid()}'))
     os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE',
                                            'ROS_LOG_DIR')})
     rclpy.init()
@@ -325,9 +312,9 @@ def run(args):
         v_r = rotation_speed(load_aircraft())
         fast = fast_run(client, v_r, -2.0 * math.pi / 180.0)
     finally:
-        stop(sim)
+        ros_helpers.stop_node(sim)
         if bare is not None:
-            stop(bare)
+            ros_helpers.stop_node(bare)
         client.node.destroy_node()
         rclpy.try_shutdown()
     f = float

@@ -29,7 +29,6 @@ Wall-clock times on a shared machine.
 """
 
 import cProfile
-import importlib.util
 import io
 import json
 import os
@@ -48,7 +47,8 @@ from ground_sim.params import load_aircraft
 from ground_sim.trim import trim_case
 from ground_sim.units import DEG
 
-HERE = os.path.dirname(os.path.abspath(__file__))
+from _common import load_peer
+
 TRIM_REPEATS = 30
 LIN_REPEATS = 30
 REPORT_REPEATS = 2
@@ -63,23 +63,6 @@ CASES = (
     ('free_air_gamma3', {'gamma': 3.0 * DEG}),
 )
 TAKEOFF_CASES = ('nose_wheel_liftoff', 'ground_roll', 'air_roll')
-
-
-def load_peer():
-    """
-    Import ``bench/jsbsim_peer.py`` by path.
-
-    Returns
-    -------
-    module
-        The JSBSim peer module.
-
-    """
-    spec = importlib.util.spec_from_file_location('jsbsim_peer',
-                                                  os.path.join(HERE, 'jsbsim_peer.py'))
-    peer = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(peer)
-    return peer
 
 
 def timed(func, repeats):

@@ -6,14 +6,14 @@ independent ``rosbags`` reader.
 """
 
 import json
-import os
-import random
 import subprocess
 import sys
 
 import pytest
 
 from ground_sim.cli import main
+
+from ros_helpers import ros_env
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -22,10 +22,7 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow]
 def run(tmp_path_factory):
     out = tmp_path_factory.mktemp('up')
     bag = out / 'run.mcap'
-    env = dict(os.environ)
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    env.setdefault('ROS_DOMAIN_ID', str(random.randint(100, 199)))
-    env.setdefault('ROS_LOG_DIR', str(out / 'ros_log'))
+    env = ros_env(log_dir=out / 'ros_log')
     r = subprocess.run([sys.executable, '-m', 'ground_sim.cli', 'up', '--clock', 'fast',
                         '--record', str(bag), '--out', str(out), '--json', '--t-max', '150'],
                        env=env, capture_output=True, text=True, timeout=240)

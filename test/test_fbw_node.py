@@ -14,8 +14,7 @@ Environment: the test keeps ``os.environ`` and adds ``ROS_AUTOMATIC_DISCOVERY_RA
 
 import math
 import os
-import random
-import tempfile
+import subprocess
 import time
 
 import pytest
@@ -37,7 +36,11 @@ from ground_sim.params import load_aircraft
 from ground_sim.state import OUTPUT_NAMES
 from ground_sim.state import STATE_NAMES
 
+import ros_helpers
+
 pytestmark = pytest.mark.ros
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 CFG = load_pitch_law_config()
 GEOM = TailGeometry.from_aircraft(load_aircraft())
@@ -46,31 +49,7 @@ AFT_AXES = [0.0, -1.0, 0.0, 0.0, 0.0, 1.0]
 DEADMAN = [0, 0, 0, 0, 1, 0]
 
 
-def ros_env():
-    """
-    Return the environment of the ROS tests: ``os.environ`` plus DDS isolation.
-
-    Returns
-    -------
-    dict
-
-    """
-    env = dict(os.environ)
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    env.setdefault('ROS_DOMAIN_ID', str(random.randint(100, 199)))
-    if 'ROS_LOG_DIR' not in env:
-        env['ROS_LOG_DIR'] = tempfile.mkdtemp(prefix='fbw_test_log_')
-    return env
-
-
-@pytest.fixture(scope='module', autouse=True)
-def isolated_env():
-    """Apply :func:`ros_env` to this process for the module (nodes read it at init)."""
-    saved = dict(os.environ)
-    os.environ.update(ros_env())
-    yield os.environ
-    os.environ.clear()
-    os.environ.update(saved)
+isolated_env = ros_helpers.isolated_env_fixture('fbw_test_log_')
 
 
 class FakeSim:
@@ -142,13 +121,8 @@ def rig():
 
 
 def spin_for(ex, seconds, until=None):
-    """Spin ``ex`` for ``seconds`` of wall time, or until ``until()`` is true."""
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        ex.spin_once(timeout_sec=0.002)
-        if until is not None and until():
-            return True
-    return until is None
+    """Spin ``ex`` for ``seconds`` of wall time, or until ``until()`` is true (2 ms spins)."""
+    return ros_helpers.spin_for(ex, seconds, until, period=0.002)
 
 
 def wait_matched(ex, sim):
@@ -313,29 +287,9 @@ def start_node(module, params, log_path, env):
     subprocess.Popen
 
     """
-    import subprocess
-    import sys
-
-    args = [sys.executable, '-m', module, '--ros-args']
-    for k, v in params.items():
-        args += ['-p', f'{k}:={str(v).lower() if isinstance(v, bool) else v}']
-    log = open(log_path, 'w')
-    return subprocess.Popen(args, env=env, stdout=log, stderr=subprocess.STDOUT,
-                            cwd=os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-
-
-def stop_node(proc, timeout=5.0):
-    """Stop a node: SIGINT (rclpy catches SIGTERM), then SIGKILL after ``timeout`` [s]."""
-    import signal
-    import subprocess
-
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+    return ros_helpers.start_node(module, '--ros-args', *ros_helpers.param_args(params),
+                                  env=env, stdout=open(log_path, 'w'),
+                                  stderr=subprocess.STDOUT, cwd=REPO)
 
 
 def stick_axis_value(stick, channel):
@@ -502,7 +456,7 @@ def test_closed_loop_rotation_matches_the_pure_loop(tmp_path):
     t_start = time.monotonic()
     ac = load_aircraft()
     vr = rotation_speed(ac)
-    env = ros_env()
+    env = ros_helpers.ros_env()
     env.update({k: os.environ[k] for k in ('ROS_DOMAIN_ID', 'ROS_LOG_DIR')})
     sim = start_node('ground_sim.nodes.sim_node', {
         'clock_mode': 'paused', 'commands.throttle_timeout': 0.0,
@@ -553,8 +507,8 @@ def test_closed_loop_rotation_matches_the_pure_loop(tmp_path):
         ex.shutdown()
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
-        stop_node(fbw)
-        stop_node(sim)
+        ros_helpers.stop_node(fbw)
+        ros_helpers.stop_node(sim)
     assert switched_at is not None and switched_at < pilot.t_vr - 0.5, \
         f'switch to realtime at {switched_at} s, V_R at {pilot.t_vr} s'
     # the sim flew the fbw node's commands

@@ -16,11 +16,7 @@ Environment: ``os.environ`` plus ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``,
 """
 
 import os
-import random
-import signal
 import subprocess
-import sys
-import tempfile
 import time
 
 import pytest
@@ -43,6 +39,12 @@ from ground_sim.state import STATE_NAMES
 from ground_sim.units import FT
 from ground_sim.units import KT
 
+from ros_helpers import isolated_env_fixture
+from ros_helpers import spin_for
+from ros_helpers import spin_until
+from ros_helpers import start_node
+from ros_helpers import stop_node
+
 pytestmark = pytest.mark.ros
 
 PROFILE = """
@@ -58,60 +60,16 @@ pilot:
 """
 
 
-def ros_env():
-    """
-    Return the environment of the ROS tests: ``os.environ`` plus DDS isolation.
-
-    Returns
-    -------
-    dict
-
-    """
-    env = dict(os.environ)
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    env.setdefault('ROS_DOMAIN_ID', str(random.randint(100, 199)))
-    if 'ROS_LOG_DIR' not in env:
-        env['ROS_LOG_DIR'] = tempfile.mkdtemp(prefix='pilot_test_log_')
-    return env
-
-
-@pytest.fixture(scope='module', autouse=True)
-def isolated_env():
-    """Apply :func:`ros_env` to this process for the module (nodes read it at init)."""
-    saved = dict(os.environ)
-    os.environ.update(ros_env())
-    yield os.environ
-    os.environ.clear()
-    os.environ.update(saved)
-
-
-def start(module, *ros_args):
-    """Start ``python -m <module>`` with ROS arguments; stdout and stderr are piped."""
-    cmd = [sys.executable, '-m', module]
-    if ros_args:
-        cmd += ['--ros-args', *ros_args]
-    return subprocess.Popen(cmd, env=dict(os.environ), stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-
-
-def stop(proc, timeout=5.0):
-    """Stop a subprocess: SIGINT, then SIGKILL after ``timeout``; return (rc, out, err)."""
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGINT)
-    try:
-        out, err = proc.communicate(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        out, err = proc.communicate()
-    return proc.returncode, out, err
+isolated_env = isolated_env_fixture('pilot_test_log_')
 
 
 def test_joystick_node_without_device_exits_1():
-    proc = start('ground_sim.nodes.joystick_node', '-p', 'device:=/nonexistent/js7')
+    proc = start_node('ground_sim.nodes.joystick_node', '--ros-args', '-p',
+                      'device:=/nonexistent/js7')
     try:
         out, err = proc.communicate(timeout=10.0)
     except subprocess.TimeoutExpired:
-        rc, out, err = stop(proc)
+        rc, out, err = stop_node(proc)
         pytest.fail(f'joystick node still running after 10 s:\n{err}')
     assert proc.returncode == 1, err
     assert 'no joystick at /nonexistent/js7: no such device' in err
@@ -135,18 +93,14 @@ def test_joystick_node_publishes_joy_from_the_device():
     try:
         node.start()
         os.write(w, pack_event(-32767, 0x82, 1) + pack_event(1, 0x81, 0))
-        end = time.monotonic() + 10.0
-        while time.monotonic() < end and not any(
-                list(m.axes) == [0.0, 1.0] and list(m.buttons) == [1] for m in got):
-            ex.spin_once(timeout_sec=0.05)
+        spin_until(ex, lambda: any(list(m.axes) == [0.0, 1.0] and list(m.buttons) == [1]
+                                   for m in got), 10.0, period=0.05)
         assert got, 'no /joy received'
         last = got[-1]
         assert list(last.axes) == [0.0, 1.0] and list(last.buttons) == [1]   # forward = +1
         assert last.header.frame_id == 'joy'
         n = len(got)
-        end = time.monotonic() + 0.5
-        while time.monotonic() < end:
-            ex.spin_once(timeout_sec=0.05)
+        spin_for(ex, 0.5, period=0.05)
         assert len(got) - n >= 4           # autorepeat at 20 Hz without a change
     finally:
         node.stop()
@@ -237,14 +191,13 @@ def test_scripted_pilot_flies_its_phases_against_a_fake_sim(tmp_path):
     fake = FakeSim(context)
     ex = SingleThreadedExecutor(context=context)
     ex.add_node(fake.node)
-    proc = start('ground_sim.nodes.scripted_pilot_node', '-p', f'profile:={path}',
-                 '-p', 'rate_hz:=50.0', '-p', 'stale_timeout:=0.3')
+    proc = start_node('ground_sim.nodes.scripted_pilot_node', '--ros-args',
+                      '-p', f'profile:={path}', '-p', 'rate_hz:=50.0', '-p', 'stale_timeout:=0.3')
     try:
         # no simulator data yet: the pilot holds brakes and idle
-        end = time.monotonic() + 15.0
-        while time.monotonic() < end and len(fake.cmds) < 3 and proc.poll() is None:
-            ex.spin_once(timeout_sec=0.05)
-        assert len(fake.cmds) >= 3, stop(proc)[2]
+        spin_until(ex, lambda: len(fake.cmds) >= 3 or proc.poll() is not None, 15.0,
+                   period=0.05)
+        assert len(fake.cmds) >= 3, stop_node(proc)[2]
         assert not fake.phases
         for _, c in fake.cmds:
             assert (c.throttle, c.brake_left, c.brake_right, c.pitch) == (0.0, 1.0, 1.0, 0.0)
@@ -264,7 +217,7 @@ def test_scripted_pilot_flies_its_phases_against_a_fake_sim(tmp_path):
             ex.spin_once(timeout_sec=max(0.0, min(0.005, next_tick - time.monotonic())))
         for _ in range(20):          # the last messages
             ex.spin_once(timeout_sec=0.02)
-        rc, out, err = stop(proc)
+        rc, out, err = stop_node(proc)
         assert rc == 0, err
         assert fake.phases == ['hold', 'spool', 'release', 'roll', 'rotate', 'climb', 'done']
         assert fake.h >= 10.0 * FT
@@ -287,7 +240,7 @@ def test_scripted_pilot_flies_its_phases_against_a_fake_sim(tmp_path):
         assert 'phase rotate' in err and 'profile done' in err, err
     finally:
         if proc.poll() is None:
-            stop(proc)
+            stop_node(proc)
         ex.shutdown()
         fake.node.destroy_node()
         rclpy.try_shutdown(context=context)

@@ -9,10 +9,8 @@ in-process subscriber that checks payload bytes and timing. DDS stays on this ma
 
 import os
 import random
-import signal
 import statistics
 import subprocess
-import sys
 import time
 
 import pytest
@@ -25,6 +23,10 @@ from rclpy.serialization import serialize_message
 from ground_sim.recording import bag_info
 from ground_sim.recording import iter_messages
 from ground_sim.recording import McapRosWriter
+
+from ros_helpers import spin_until
+from ros_helpers import start_node
+from ros_helpers import stop_node
 
 pytestmark = pytest.mark.ros
 
@@ -90,22 +92,14 @@ def ros_context(ros_env):
 
 
 def start(module, *args):
-    """Start a ground_sim node module as a subprocess (environment kept)."""
-    return subprocess.Popen([sys.executable, '-m', module, *map(str, args)],
-                            env=dict(os.environ), stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
+    """Start a ground_sim node module as a subprocess (environment kept, stderr in stdout)."""
+    return start_node(module, *args, stderr=subprocess.STDOUT)
 
 
 def stop(process, timeout=STOP_TIMEOUT):
     """SIGINT, then SIGKILL after the timeout; return (exit code, output)."""
-    if process.poll() is None:
-        process.send_signal(signal.SIGINT)
-    try:
-        output, _ = process.communicate(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        process.kill()
-        output, _ = process.communicate()
-    return process.returncode, output
+    code, output, _ = stop_node(process, timeout)
+    return code, output
 
 
 def finish(process, timeout=20.0):
@@ -116,14 +110,6 @@ def finish(process, timeout=20.0):
         code, output = stop(process)
         pytest.fail(f'process did not exit within {timeout} s (exit {code}):\n{output}')
     return process.returncode, output
-
-
-def spin_until(executor, condition, timeout):
-    """Spin in a spin_once loop until condition() or the timeout; return condition()."""
-    deadline = time.monotonic() + timeout
-    while not condition() and time.monotonic() < deadline:
-        executor.spin_once(timeout_sec=0.01)
-    return condition()
 
 
 def timing_errors(pairs):

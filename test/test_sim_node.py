@@ -19,14 +19,15 @@ import json
 import math
 import os
 import random
-import signal
 import subprocess
-import sys
 import time
 
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
+
+from ros_helpers import start_node
+from ros_helpers import stop_node
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DOMAIN_ID = int(os.environ.get('ROS_DOMAIN_ID') or random.randint(100, 199))
@@ -105,22 +106,14 @@ def sim_process(tmp_path, *params):
     subprocess.Popen
 
     """
-    cmd = [sys.executable, '-m', 'ground_sim.nodes.sim_node', '--ros-args']
-    for p in params:
-        cmd += ['-p', p]
     log = open(tmp_path / 'sim_node.log', 'w')
-    proc = subprocess.Popen(cmd, cwd=str(tmp_path), env=node_env(tmp_path), stdout=log,
-                            stderr=subprocess.STDOUT)
+    proc = start_node('ground_sim.nodes.sim_node', '--ros-args',
+                      *[a for p in params for a in ('-p', p)], cwd=str(tmp_path),
+                      env=node_env(tmp_path), stdout=log, stderr=subprocess.STDOUT)
     try:
         yield proc
     finally:
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)
-            try:
-                proc.wait(timeout=5.0)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait(timeout=5.0)
+        stop_node(proc)
         log.close()
 
 
