@@ -9,7 +9,8 @@ OUT ?= out
 
 # Keep DDS on this machine, on a domain of its own.
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
-export ROS_DOMAIN_ID ?= 42
+# `make demo` runs on domain 42 unless ROS_DOMAIN_ID is set; the tests pick a random one.
+DEMO_DOMAIN ?= $(or $(ROS_DOMAIN_ID),42)
 export PYTHONDONTWRITEBYTECODE :=
 export MPLBACKEND := Agg
 
@@ -25,7 +26,8 @@ $(STAMP): requirements.txt setup.py setup.cfg
 
 # A real-time takeoff: sim + FBW pitch law + scripted pilot + recorder, summary and plots.
 demo: $(STAMP)
-	$(VENV)/bin/ground-sim up --record $(OUT)/demo/takeoff.mcap --out $(OUT)/demo
+	ROS_DOMAIN_ID=$(DEMO_DOMAIN) $(VENV)/bin/ground-sim up --record $(OUT)/demo/takeoff.mcap \
+	  --out $(OUT)/demo
 
 # The offline analysis: takeoff, trims, linear models, eigenvalues, Bode, SAS design.
 report: $(STAMP)
