@@ -142,6 +142,7 @@ class PitchLaw:
         """Clear the integrator and the mode logic (start on the ground)."""
         self.integrator = 0.0
         self.mode = 'ground'
+        self._last = None
         self._pending = None
         self._pending_time = 0.0
 
@@ -159,8 +160,21 @@ class PitchLaw:
             self._pending = None
 
     def step(self, inp):
-        """Advance one period with :class:`LawInputs`; return :class:`LawOutputs`."""
+        """
+        Advance one period with :class:`LawInputs`; return :class:`LawOutputs`.
+
+        A non-finite stick counts as neutral. A non-finite measurement (q, theta, stroke,
+        height) holds the last output and leaves the integrator and mode untouched: the law
+        never computes from bad data and never returns NaN.
+
+        """
         c = self.config
+        if not all(math.isfinite(v) for v in (inp.q, inp.theta, inp.main_stroke, inp.h_gear)):
+            if self._last is None:
+                trim = min(max(c.elevator_trim, c.elevator_min), c.elevator_max)
+                self._last = LawOutputs(trim, 0.0, 0.0, self.mode, math.nan, False,
+                                        self.integrator, False)
+            return self._last
         stick = inp.stick if math.isfinite(inp.stick) else 0.0
         stick = min(max(stick, -1.0), 1.0)
         self._update_mode(inp.wow_nose, inp.wow_main)
@@ -177,7 +191,8 @@ class PitchLaw:
         err = q_cmd - inp.q if c.sas_enabled else 0.0
         raw = -(c.k_ff * q_cmd + c.k_q * err + c.k_i * self.integrator) + c.elevator_trim
         if not c.sas_enabled:
-            raw = -(c.k_ff + c.k_q) * q_pilot + c.elevator_trim
+            # no feedback: the (protection-limited) demand drives the elevator directly
+            raw = -(c.k_ff + c.k_q) * q_cmd + c.elevator_trim
         elevator = min(max(raw, c.elevator_min), c.elevator_max)
         saturated = elevator != raw
         integrate = c.sas_enabled and self.mode != 'ground'
@@ -186,5 +201,6 @@ class PitchLaw:
             self.integrator += err * self.dt
         if self.mode == 'ground':
             self.integrator = 0.0
-        return LawOutputs(elevator, q_cmd, q_pilot, self.mode, theta_limit, protect,
-                          self.integrator, saturated)
+        self._last = LawOutputs(elevator, q_cmd, q_pilot, self.mode, theta_limit, protect,
+                                self.integrator, saturated)
+        return self._last

@@ -270,8 +270,8 @@ class Simulator:
         if not ok:
             self._xs = before
             self.terminated = True
-            self.reason = ('non-finite state (physics diverged); '
-                           'state held at the last finite value')
+            self.reason = ('non-finite state (physics diverged); state and time held at '
+                           'the start of the step() call that diverged')
             _, self._y, self._wr = evaluate(self.md, self._xs, self._u)
         else:
             self._steps += n

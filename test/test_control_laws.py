@@ -51,10 +51,23 @@ def test_mode_logic_debounce_and_integrator_frozen_on_ground():
 
 def test_anti_windup_stops_integrating_at_the_elevator_limit():
     law = PitchLaw(CFG, TailGeometry.from_aircraft(AC))
-    inp = LawInputs(stick=1.0, q=-0.5, theta=0.0, wow_nose=False, wow_main=True, h_gear=0.0)
-    outs = [law.step(inp) for _ in range(300)]
+    rot = dict(theta=0.0, wow_nose=False, wow_main=True, h_gear=0.0)
+    # unsaturated: a small steady rate error integrates linearly
+    small = LawInputs(stick=0.1, q=0.0, **rot)
+    outs = [law.step(small) for _ in range(100)]
+    assert not outs[-1].saturated and outs[-1].mode == 'rotation'
+    i0 = outs[-1].integrator
+    assert i0 > 0.0
+    assert law.step(small).integrator - i0 == pytest.approx(0.1 * CFG.q_max / CFG.rate_hz)
+    # saturated nose-up with an error asking for more nose-up: the integrator is frozen
+    big = LawInputs(stick=1.0, q=-0.5, **rot)
+    outs = [law.step(big) for _ in range(200)]
     assert outs[-1].saturated and outs[-1].elevator == CFG.elevator_min
-    assert outs[-1].integrator == pytest.approx(outs[-50].integrator)
+    assert outs[-1].integrator == pytest.approx(outs[0].integrator)
+    # an error of the other sign, out of saturation, unwinds it at once
+    back = law.step(LawInputs(stick=0.0, q=0.05, **rot))
+    assert not back.saturated
+    assert back.integrator == pytest.approx(outs[-1].integrator - 0.05 / CFG.rate_hz)
 
 
 def test_protection_limits_rate_demand_near_the_limit():
@@ -72,6 +85,32 @@ def test_nan_stick_gives_neutral_demand():
     law = PitchLaw(CFG, TailGeometry.from_aircraft(AC))
     out = law.step(LawInputs(stick=math.nan))
     assert out.q_cmd_pilot == 0.0 and math.isfinite(out.elevator)
+
+
+@pytest.mark.parametrize('field', ['q', 'theta', 'main_stroke', 'h_gear'])
+def test_nan_measurement_holds_the_last_command(field):
+    law = PitchLaw(CFG, TailGeometry.from_aircraft(AC))
+    good = LawInputs(stick=0.3, q=0.01, theta=0.05, wow_nose=False, wow_main=True)
+    for _ in range(30):
+        last = law.step(good)
+    bad = law.step(replace(good, **{field: math.nan}))
+    assert bad == last and math.isfinite(bad.elevator)
+    assert law.integrator == last.integrator
+    # before any good sample: the trim elevator, finite
+    fresh = PitchLaw(CFG, TailGeometry.from_aircraft(AC))
+    assert fresh.step(replace(good, **{field: math.inf})).elevator == CFG.elevator_trim
+
+
+def test_protection_also_acts_with_the_sas_off():
+    geo = TailGeometry.from_aircraft(AC)
+    lim = geo.strike_attitude(0.2) - CFG.margin
+    inp = LawInputs(stick=1.0, theta=lim + 0.02, wow_nose=False, main_stroke=0.2)
+    direct = PitchLaw(replace(CFG, sas_enabled=False), geo).step(inp)
+    assert direct.protection_active and direct.q_cmd < 0.0
+    assert direct.elevator > 0.0            # nose down past the limit, despite full aft stick
+    bare = PitchLaw(replace(CFG, sas_enabled=False, protection_enabled=False), geo).step(inp)
+    assert bare.elevator == pytest.approx(max(-(CFG.k_ff + CFG.k_q) * CFG.q_max,
+                                              CFG.elevator_min))
 
 
 def _fly(ac, full_aft, protection=True):

@@ -8,7 +8,7 @@ reproduce it with their own launch file. This process is itself a small ROS node
 simulator starts ``paused`` and is switched to ``realtime`` or ``fast`` through its
 ``clock_mode`` parameter), prints a progress line, follows the run on the sim's topics
 (:class:`ground_sim.flight_log.FlightLog`), and ends when the pilot's profile is done (the
-scripted pilot exits), the simulation terminates, the time limit passes, or on Ctrl-C.
+scripted pilot exits), a child exits, the time limit passes, or on Ctrl-C.
 Children are stopped with SIGINT (the recorder last, so that it closes its file cleanly),
 then SIGKILL after a timeout. At the end it prints a one-screen summary of the takeoff and
 writes the plots.

@@ -51,6 +51,7 @@ Service ``~/reset`` (std_srvs/Trigger) resets the law and forgets the inputs.
 
 from dataclasses import replace
 import math
+import sys
 import time
 
 from rcl_interfaces.msg import FloatingPointRange
@@ -296,8 +297,8 @@ def main(args=None):
         Command-line arguments for ``rclpy.init`` (``--ros-args ...``).
 
     """
-    run_node(FbwNode, lambda node: make_executor(node.executor_kind), _spin, args)
+    return run_node(FbwNode, lambda node: make_executor(node.executor_kind), _spin, args)
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())

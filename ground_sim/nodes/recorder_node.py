@@ -231,7 +231,11 @@ class RecorderNode(Node):
         self._subscriptions_by_topic: Dict[str, object] = {}
         self._skipped: Dict[str, str] = {}
         self.get_logger().info(f'recording to {output}')
-        self._discover()
+        try:
+            self._discover()
+        except recording.RecordingError:
+            self._writer.close()
+            raise
         self._discovery_timer = self.create_timer(discovery_period, self._discover)
         self._flush_timer = self.create_timer(min(0.25, chunk_duration / 2.0), self._flush)
 

@@ -37,6 +37,8 @@ from ground_sim import recording
 from ground_sim.nodes.recorder_node import message_class
 from ground_sim.nodes.recorder_node import split_ros_args
 
+MAX_LATENESS_SAMPLES = 1_000_000   # timing statistics kept (the first messages)
+
 
 class ReplayError(ValueError):
     """The recording cannot be replayed as asked (unknown type, bad option)."""
@@ -270,7 +272,8 @@ class ReplayNode(Node):
                 if not rclpy.ok():
                     return self.published
                 publisher.publish(data)
-                self.lateness_ns.append(time.monotonic_ns() - deadline)
+                if len(self.lateness_ns) < MAX_LATENESS_SAMPLES:   # bounded with --loop
+                    self.lateness_ns.append(time.monotonic_ns() - deadline)
                 self.published += 1
             if not self._loop:
                 break
