@@ -16,6 +16,7 @@
     output_dir: out/sim_node      # folder of the ~/linearize files
     diagnostics_period: 1.0       # wall-clock period of /diagnostics [s]
     max_catchup: 0.1              # lag caught up by extra steps; beyond it the schedule slips [s]
+    fast_lockstep: 0.0            # fast: wait up to this for the controller's command [s]; 0 = no
     trim:
       case: ground_roll           # case of ~/trim
       speed: 0.0                  # airspeed [m/s]; 0 = V_R

@@ -165,6 +165,10 @@ class SimNodeConfig:
     max_catchup : float
         Real-time lag [s] the loop catches up by integrating extra steps; a longer stall
         slips the schedule (counted).
+    fast_lockstep : float
+        In ``fast`` mode, the longest wall time [s] to wait after each publication for a
+        surface command stamped after the previous publication (0: never wait). With a
+        control-law node on ``use_sim_time`` this runs the loop in lockstep.
     trim, commands, joystick : TrimParams, CommandParams, JoystickParams
         Parameter groups (``trim.case``, ``commands.throttle_timeout``, ...).
 
@@ -192,6 +196,10 @@ class SimNodeConfig:
     max_catchup: float = _p(0.1, 'Real-time lag caught up by extra physics steps; a longer '
                                  'stall slips the schedule (counted in /diagnostics)', 's',
                             0.0, 10.0)
+    fast_lockstep: float = _p(0.0, 'fast mode: after each publication wait (up to this '
+                                   'wall time) for a /ground_sim/cmd/surfaces command stamped '
+                                   'after the previous publication, so a controller in the '
+                                   'loop keeps up; 0 = do not wait', 's', 0.0, 10.0)
     trim: TrimParams = _group(TrimParams)
     commands: CommandParams = _group(CommandParams)
     joystick: JoystickParams = _group(JoystickParams)

@@ -37,6 +37,18 @@ def test_bringup_flies_a_complete_takeoff(run):
     s = result['summary']
     assert 3.0 <= s['liftoff_after_v_r_s'] <= 5.0
     assert not s['tail_strike'] and s['max_pitch_deg'] < 9.0
+    # fast mode runs in lockstep with fbw_node: the rotation matches the pure closed loop
+    # (same law and stick demand; the joystick deadband and 100 Hz sampling differ)
+    from ground_sim.control_laws import load_pitch_law_config
+    from ground_sim.control_laws import PitchLaw
+    from ground_sim.control_laws import TailGeometry
+    from ground_sim.params import load_aircraft
+    from ground_sim.takeoff import run_takeoff
+    ac = load_aircraft()
+    pure = run_takeoff(ac, law=PitchLaw(load_pitch_law_config(), TailGeometry.from_aircraft(ac)))
+    assert s['liftoff_after_v_r_s'] == pytest.approx(pure.summary['liftoff_after_v_r_s'],
+                                                     abs=0.15)
+    assert s['max_pitch_deg'] == pytest.approx(pure.summary['max_pitch_deg'], abs=0.5)
     assert result['end_reason'].startswith('pilot profile done')
     # every child stopped by SIGINT exits cleanly (recorder closed its file)
     codes = result['info']['exit_codes']

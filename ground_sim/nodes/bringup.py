@@ -72,9 +72,10 @@ def node_commands(clock, pilot, profile, record, fbw, aircraft=None):
     cmds = []
     if record:
         cmds.append(('recorder', [py, '-m', 'ground_sim.nodes.recorder_node', '-o', record]))
+    lockstep = ['-p', 'fast_lockstep:=0.5'] if (clock == 'fast' and fbw) else []
     cmds.append(('sim_node', [py, '-m', 'ground_sim.nodes.sim_node', '--ros-args',
                               '--params-file', config_path('sim.yaml'),
-                              '-p', 'clock_mode:=paused'] + ac))
+                              '-p', 'clock_mode:=paused'] + lockstep + ac))
     if fbw:
         cmds.append(('fbw_node', [py, '-m', 'ground_sim.nodes.fbw_node', '--ros-args']
                      + sim_time))
@@ -189,27 +190,22 @@ NODE_NAMES = {'sim_node': 'ground_sim', 'fbw_node': 'fbw', 'scripted_pilot': 'sc
 
 def run_bringup(clock='realtime', pilot='scripted', profile='normal_takeoff_fbw', record=None,
                 fbw=True, aircraft=None, t_max=180.0, log_dir='out/up/logs', progress=True,
-                ready_timeout=60.0, fast_forward_until=None):
+                ready_timeout=60.0):
     """
     Run the bring-up; return (history, info) with the flight log's time histories.
 
     ``info`` has the children's exit codes, the pilot's last phase, why the run ended and
     the recording path. Raises RuntimeError when a node does not come up.
 
-    The simulator does not wait for the control-law node, which cannot keep its period at
-    10x real time on two cores; so in ``fast`` mode with the FBW the sim runs fast only
-    until the airspeed ``fast_forward_until`` [m/s] (the ground roll, where the law holds
-    the nose wheel down and its integrator at zero) and then in real time.
+    In ``fast`` mode with the FBW the simulator runs in lockstep with the control-law node
+    (``fast_lockstep``): it waits after each publication for the node's command, so the
+    law stays in the loop (alone it cannot hold its period at 20x real time on 2 cores).
 
     """
     env = ros_environment()
     os.environ.update({k: env[k] for k in ('ROS_AUTOMATIC_DISCOVERY_RANGE', 'ROS_DOMAIN_ID')})
     children = Children(env, log_dir)
     cmds = node_commands(clock, pilot, profile, record, fbw, aircraft)
-    if fast_forward_until is None:
-        from ground_sim.params import load_aircraft
-        from ground_sim.trim import rotation_speed
-        fast_forward_until = rotation_speed(load_aircraft(aircraft)) - 8.0
     rclpy.init()
     node = BringUp()
     executor = rclpy.executors.SingleThreadedExecutor()
@@ -240,14 +236,8 @@ def run_bringup(clock='realtime', pilot='scripted', profile='normal_takeoff_fbw'
         t0 = time.monotonic()
         last = 0.0
         pilot_name = 'scripted_pilot' if pilot == 'scripted' else 'joystick'
-        switch_speed = fast_forward_until if (clock == 'fast' and fbw) else None
         while True:
             node.spin_for(executor, 0.1)
-            if switch_speed is not None and node.log.rows and \
-                    node.log.rows[-1]['v_true'] >= switch_speed:
-                ok, why = node.set_clock_mode(executor, 'realtime')
-                info['realtime_from_t_s'] = node.log.rows[-1]['t']
-                switch_speed = None
             dead = children.exited()
             if pilot_name in dead:
                 reason = (f'pilot profile done ({node.phase or "?"})' if dead[pilot_name] == 0

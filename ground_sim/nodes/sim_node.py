@@ -22,7 +22,11 @@ executor serves subscriptions and services.
     back to back (an overrun, counted); a lag beyond ``max_catchup`` slips the schedule
     (counted): simulation time then lags wall-clock time, but stamps never jump.
 ``fast``
-    As fast as possible: one tick, then one ``spin_once(timeout_sec=0)``.
+    As fast as possible: one tick, then one ``spin_once(timeout_sec=0)``. With
+    ``fast_lockstep`` > 0 it waits after each publication (up to that wall time, counted on
+    timeout) for a ``/ground_sim/cmd/surfaces`` command stamped after the previous
+    publication: a control-law node on ``use_sim_time`` (``fbw_node``) then stays in the
+    loop at whatever speed it manages, instead of falling behind.
 ``paused``
     Nothing is integrated; ``~/step`` advances ``step_count`` physics steps and publishes.
 
@@ -170,6 +174,8 @@ from ground_sim.trim import TrimError
 from ground_sim.units import DEG
 
 NODE_NAME = 'ground_sim'
+#: spin_once wait [s] while fast mode waits for the controller (fast_lockstep)
+LOCKSTEP_WAIT = 0.002
 #: longest spin_once wait [s] outside fast mode (the loop then re-checks its mode)
 IDLE_WAIT = 0.05
 WRENCH_NAMES = GEAR_NAMES + ('tail',)
@@ -293,6 +299,11 @@ class SimNode(Node):
         self._need_anchor = True
         self._terminated_logged = False
         self._nonfinite = 0
+        # fast-mode lockstep: stamp [ns] a surface command must pass before the next tick
+        self._await_after_ns = None
+        self._await_deadline = 0.0
+        self._last_pub_ns = -1
+        self._lockstep_timeouts = 0
         self._params_rejected = 0
         self._last_param_rejection = ''
         self._published = 0
@@ -497,6 +508,10 @@ class SimNode(Node):
 
     def _on_surfaces(self, msg):
         self._take('surfaces', self.mux.surfaces, msg.name, msg.position)
+        if self._await_after_ns is not None:
+            stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+            if stamp > self._await_after_ns:
+                self._await_after_ns = None
 
     def _take(self, what, method, *args):
         try:
@@ -594,6 +609,13 @@ class SimNode(Node):
         for pub, w in zip(self._pub_wrench, self._wrench_msgs):
             pub.publish(w)
         self._published += 1
+        cfg = self.cfg
+        if cfg.fast_lockstep > 0.0 and self._run_mode == 'fast' and not self._paused:
+            # the controller answers this publication with a command stamped after the
+            # previous one (its period that ended at or before this sim time)
+            self._await_after_ns = self._last_pub_ns
+            self._await_deadline = time.perf_counter() + cfg.fast_lockstep
+        self._last_pub_ns = t_ns
 
     def _tick(self, ticks):
         """
@@ -638,6 +660,8 @@ class SimNode(Node):
         self._op = op
         self._op_valid = op is not None
         self._terminated_logged = False
+        self._await_after_ns = None
+        self._last_pub_ns = -1
         self._need_anchor = True
         self._update_timer()
         self._restart_stats()
@@ -797,6 +821,7 @@ class SimNode(Node):
             ('slipped_s_total', sched.slipped), ('reanchors_total', sched.reanchors),
             ('service_time_max_ms', self._service_time_max * 1e3),
             ('nonfinite_skipped', self._nonfinite),
+            ('lockstep_timeouts_total', self._lockstep_timeouts),
             ('terminated', terminated), ('terminated_reason', self.sim.reason),
         ]
         if terminated:
@@ -876,6 +901,16 @@ class SimNode(Node):
         try:
             while ctx.ok():
                 if self._run_mode == 'fast' and not (self._paused or self.sim.terminated):
+                    if self._await_after_ns is not None:
+                        if perf() < self._await_deadline:
+                            executor.spin_once(timeout_sec=LOCKSTEP_WAIT)
+                            continue
+                        self._await_after_ns = None
+                        self._lockstep_timeouts += 1
+                        self.get_logger().warn(
+                            f'fast_lockstep: no surface command within '
+                            f'{self.cfg.fast_lockstep} s; integrating on',
+                            throttle_duration_sec=2.0)
                     now = perf()
                     steps = self._tick(1)
                     self._stats.record(now, math.nan, perf() - now, steps)
