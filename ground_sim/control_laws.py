@@ -16,7 +16,8 @@ Structure (one law from brake release to the first seconds of flight):
   anticipation time ahead stays below the tail-strike attitude minus a margin:
   q_cmd <= (theta_limit - theta) / t_anticipation. theta_limit comes from the geometry: the
   attitude at which the aft body touches while rotating about the main-gear contact at the
-  current strokes, plus the angle the current wheel height adds, minus ``margin``; the
+  current strokes and tire deflections, plus the angle the current wheel height adds, minus
+  ``margin``; the
   protection is active on the ground and until ``protection_off_height`` after lift-off.
 - modes from weight on wheels with a debounce time: ``ground`` (nose wheel loaded),
   ``rotation`` (mains only), ``flight`` (no wheel loaded).
@@ -74,13 +75,19 @@ class TailGeometry:
     x_main: float
     z_axle_full_extension: float
     tire_radius: float
+    tire_stiffness: float = math.inf   # [N/m] all tires of one main gear
 
     @classmethod
     def from_aircraft(cls, ac):
         """Take the geometry of the aircraft data."""
         m = ac.landing_gear.left_main
         t = ac.landing_gear.tail.contact
-        return cls(t[0], t[2], m.contact_static[0], m.axle_at_full_extension_z, m.tire.R0)
+        return cls(t[0], t[2], m.contact_static[0], m.axle_at_full_extension_z, m.tire.R0,
+                   m.tire.k * m.n_tires)
+
+    def tire_deflection(self, load):
+        """Main-gear tire deflection [m] under normal ``load`` [N] per gear."""
+        return max(load, 0.0) / self.tire_stiffness
 
     def strike_attitude(self, stroke, tire_deflection=0.0, wheel_height=0.0):
         """
@@ -104,6 +111,7 @@ class LawInputs:
     wow_nose: bool = True       # weight on the nose wheel
     wow_main: bool = True       # weight on either main gear
     main_stroke: float = 0.3    # [m] mean main-gear stroke
+    main_load: float = 0.0      # [N] mean main-gear normal load (tire deflection)
     h_gear: float = 0.0         # [m] wheel height above the runway
 
 
@@ -169,7 +177,8 @@ class PitchLaw:
 
         """
         c = self.config
-        if not all(math.isfinite(v) for v in (inp.q, inp.theta, inp.main_stroke, inp.h_gear)):
+        if not all(math.isfinite(v) for v in (inp.q, inp.theta, inp.main_stroke, inp.h_gear,
+                                              inp.main_load)):
             if self._last is None:
                 trim = min(max(c.elevator_trim, c.elevator_min), c.elevator_max)
                 self._last = LawOutputs(trim, 0.0, 0.0, self.mode, math.nan, False,
@@ -179,8 +188,9 @@ class PitchLaw:
         stick = min(max(stick, -1.0), 1.0)
         self._update_mode(inp.wow_nose, inp.wow_main)
         q_pilot = stick * c.q_max
-        theta_limit = self.geometry.strike_attitude(inp.main_stroke, 0.0,
-                                                    max(inp.h_gear, 0.0)) - c.margin
+        geo = self.geometry
+        theta_limit = geo.strike_attitude(inp.main_stroke, geo.tire_deflection(inp.main_load),
+                                          max(inp.h_gear, 0.0)) - c.margin
         q_cmd = q_pilot
         protect = False
         if c.protection_enabled and inp.h_gear < c.protection_off_height:

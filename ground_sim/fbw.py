@@ -54,7 +54,8 @@ from ground_sim.pilot import pilot_command
 #: entries of /ground_sim/state the law reads (state.STATE_NAMES)
 STATE_FIELDS = ('q', 'theta')
 #: entries of /ground_sim/outputs the law reads (state.OUTPUT_NAMES)
-OUTPUT_FIELDS = ('wow_nose', 'wow_left', 'wow_right', 'stroke_left', 'stroke_right', 'h_gear')
+OUTPUT_FIELDS = ('wow_nose', 'wow_left', 'wow_right', 'stroke_left', 'stroke_right', 'h_gear',
+                 'load_left', 'load_right')
 
 #: names of the /fbw/status vector, with their units; ``mode`` indexes ``MODES``
 STATUS_FIELDS = (
@@ -352,7 +353,8 @@ class FbwLoop:
         return LawInputs(
             stick=stick, q=s['q'], theta=s['theta'], wow_nose=o['wow_nose'] > 0.5,
             wow_main=o['wow_left'] > 0.5 or o['wow_right'] > 0.5,
-            main_stroke=0.5 * (o['stroke_left'] + o['stroke_right']), h_gear=o['h_gear'])
+            main_stroke=0.5 * (o['stroke_left'] + o['stroke_right']), h_gear=o['h_gear'],
+            main_load=0.5 * (o['load_left'] + o['load_right']))
 
     def tick(self, t, t_joy):
         """

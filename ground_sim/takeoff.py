@@ -152,7 +152,8 @@ def run_takeoff(aircraft=None, rotation_rate=2.5 * DEG, target_pitch=8.0 * DEG, 
             out = law.step(LawInputs(
                 stick=stick, q=q, theta=theta, wow_nose=y[Y.WOW_NOSE] > 0.0,
                 wow_main=(y[Y.WOW_LEFT] > 0.0 or y[Y.WOW_RIGHT] > 0.0),
-                main_stroke=0.5 * (y[Y.STROKE_LEFT] + y[Y.STROKE_RIGHT]), h_gear=y[Y.H_GEAR]))
+                main_stroke=0.5 * (y[Y.STROKE_LEFT] + y[Y.STROKE_RIGHT]), h_gear=y[Y.H_GEAR],
+                main_load=0.5 * (y[Y.LOAD_LEFT] + y[Y.LOAD_RIGHT])))
             u[U.DELTA_E] = out.elevator
             protection = protection or out.protection_active
             law_state['theta_limit'] = out.theta_limit

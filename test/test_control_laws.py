@@ -30,6 +30,8 @@ def test_strike_attitude_matches_fctm_geometry():
     # aircraft_data 3.10: 11.0 deg with struts and tires extended, ~9.2 deg at static
     assert g.strike_attitude(0.0) / DEG == pytest.approx(11.0, abs=0.05)
     assert g.strike_attitude(0.295, 0.085) / DEG == pytest.approx(9.2, abs=0.1)
+    # the static tire deflection comes from the static load per main gear (aircraft_data 3.5)
+    assert g.tire_deflection(358.9e3) == pytest.approx(0.085, abs=0.001)
     # height adds clearance: the limit grows once airborne
     assert g.strike_attitude(0.0, 0.0, 1.0) > g.strike_attitude(0.0)
 

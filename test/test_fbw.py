@@ -99,18 +99,20 @@ def test_law_inputs_match_the_offline_takeoff_assembly():
         expected = LawInputs(      # what ground_sim.takeoff.run_takeoff builds
             stick=0.3, q=x[X.Q], theta=x[X.THETA], wow_nose=y[Y.WOW_NOSE] > 0.0,
             wow_main=(y[Y.WOW_LEFT] > 0.0 or y[Y.WOW_RIGHT] > 0.0),
-            main_stroke=0.5 * (y[Y.STROKE_LEFT] + y[Y.STROKE_RIGHT]), h_gear=y[Y.H_GEAR])
+            main_stroke=0.5 * (y[Y.STROKE_LEFT] + y[Y.STROKE_RIGHT]), h_gear=y[Y.H_GEAR],
+            main_load=0.5 * (y[Y.LOAD_LEFT] + y[Y.LOAD_RIGHT]))
         assert loop.law_inputs(0.3) == expected
 
 
 def test_wow_and_stroke_assembly():
     loop = _loop()
     loop.on_state(['theta', 'q'], [0.05, 0.01], 0.0)
-    loop.on_outputs(list(OUTPUT_FIELDS), [0.0, 0.0, 1.0, 0.2, 0.3, 0.4], 0.0)
+    loop.on_outputs(list(OUTPUT_FIELDS), [0.0, 0.0, 1.0, 0.2, 0.3, 0.4, 1e5, 3e5], 0.0)
     inp = loop.law_inputs(0.5)
     assert (inp.q, inp.theta, inp.stick) == (0.01, 0.05, 0.5)
     assert not inp.wow_nose and inp.wow_main
     assert inp.main_stroke == pytest.approx(0.25) and inp.h_gear == 0.4
+    assert inp.main_load == pytest.approx(2e5)
 
 
 def test_no_command_before_the_first_fresh_inputs():
@@ -271,7 +273,7 @@ def test_protection_switch_takes_effect_at_the_next_period():
     lim = GEOM.strike_attitude(0.2) - CFG.margin
     loop.on_joy(*AFT, 0.0)
     loop.on_state(['q', 'theta'], [0.0, lim - 0.01], 0.0)
-    loop.on_outputs(list(OUTPUT_FIELDS), [0.0, 1.0, 1.0, 0.2, 0.2, 0.0], 0.0)
+    loop.on_outputs(list(OUTPUT_FIELDS), [0.0, 1.0, 1.0, 0.2, 0.2, 0.0, 0.0, 0.0], 0.0)
     s = _status(loop.tick(0.0, 0.0))
     assert s['protection_active'] == 1.0 and s['q_cmd'] < CFG.q_max
     loop.update_switches(protection_enabled=False)
