@@ -58,6 +58,15 @@ def validate_input(u):
 
 
 @jit
+def all_finite(arr):
+    """True when every entry of the 1-D array ``arr`` is finite (no temporary array)."""
+    for i in range(arr.shape[0]):
+        if not math.isfinite(arr[i]):
+            return False
+    return True
+
+
+@jit
 def _clean_input(arr):
     """Clamp the unit inputs of ``arr`` to [0, 1] in place; False if any entry is not finite."""
     for i in range(arr.shape[0]):
@@ -164,6 +173,7 @@ class Simulator:
         self.substeps = int(substeps)
         self.runway_half_width = float(runway_half_width)
         self._xs = np.zeros(N_XS)
+        self._xs_before = np.zeros(N_XS)
         self._u = np.zeros(N_U)
         self._y = np.zeros(N_OUT)
         self._wr = np.zeros((N_W, 6))
@@ -264,11 +274,11 @@ class Simulator:
         n = int(n)
         if n < 1:
             raise ValueError(f'n must be >= 1, got {n}')
-        before = self._xs.copy()
+        np.copyto(self._xs_before, self._xs)   # rollback point, no allocation per call
         ok = rk4_steps(self._xs, self._u, n * self.substeps, self.dt / self.substeps,
                        *self.md.args, self._y, self._wr)
         if not ok:
-            self._xs = before
+            np.copyto(self._xs, self._xs_before)
             self.terminated = True
             self.reason = ('non-finite state (physics diverged); state and time held at '
                            'the start of the step() call that diverged')

@@ -1038,3 +1038,13 @@ def test_wild_surface_commands_stay_finite():
     assert sim.t == pytest.approx(25.0)
     print(f'\nwild commands 25 s: V {sim.y[Y.V_TRUE]:.1f} m/s, y_e {sim.x[X.Y_E]:.1f} m, '
           f'phi {sim.x[X.PHI]:.3f} rad')
+
+
+def test_all_finite_flags_nan_and_inf_anywhere():
+    from ground_sim.sim import all_finite
+    assert all_finite(np.zeros(37))
+    for bad in (math.nan, math.inf, -math.inf):
+        for i in (0, 17, 36):
+            a = np.zeros(37)
+            a[i] = bad
+            assert not all_finite(a)

@@ -622,7 +622,17 @@ def test_fuzzed_inputs_leave_it_running_with_finite_outputs(tmp_path, harness_fa
         h.wait_until(lambda: all(int(inputs()[k]) >= n for k, n in expected.items()), 5.0,
                      'the rejections in /diagnostics')
         assert {k: int(inputs()[k]) for k in expected} == expected
-        # huge surface commands were clamped to the actuator limits
+        # the huge surface commands were clamped: no surface ever left its actuator limits
+        from ground_sim.params import load_aircraft
+        act = load_aircraft().actuators
+        limits = {'elevator': act.elevator_limits, 'stabilizer': act.stabilizer_limits,
+                  'aileron': act.aileron_limits, 'rudder': act.rudder_limits}
+        surfaces = boxes[[name for _, name in topics].index('/ground_sim/surfaces')]
+        assert surfaces
+        for msg in surfaces:
+            for name, pos in zip(msg.name, msg.position):
+                lo, hi = limits[name]
+                assert lo - 1e-9 <= pos <= hi + 1e-9, (name, pos)
         res = h.call(Trigger, '/ground_sim/reset')
         assert res.success
         h.alive()

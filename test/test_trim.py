@@ -174,3 +174,40 @@ def test_trim_command_text(capsys):
     out = _run_command('trim', ['trim', '--case', 'ground_roll', '--theta', '5.73'], capsys)
     assert 'theta' in out and '(5.7300 deg)' in out
     assert 'left_main' in out and 'residuals' in out
+
+
+def test_ground_roll_from_several_initial_gear_deflections():
+    """Paper 5.1.2: vary the initial z_e; our model finds one on-main-gear solution."""
+    from ground_sim.trim import ground_roll_family
+    guesses = np.linspace(-2.4, -3.1, 8)
+    ac = load_aircraft()
+    found = ground_roll_family(ac, z_guesses=guesses)
+    assert len(found) == 1        # every guess converges to the same point (unique here)
+    op = found[0]
+    assert max(abs(v) for v in op.residuals.values()) < 1e-6
+    assert op.x[X.THETA] == pytest.approx(5.73 * DEG)
+    assert op.y[Y.LOAD_NOSE] == 0.0 and op.y[Y.LOAD_LEFT] > 0.0
+    # the struts sit at their preload: the main-gear load is below the air-spring force
+    # at full extension, A_a (p_a0 - p_atm)
+    o = ac.landing_gear.left_main.oleo
+    assert op.y[Y.LOAD_LEFT] < o.A_a * (o.p_a0 - 101325.0)
+    assert op.y[Y.STROKE_LEFT] == 0.0
+
+
+def test_stabilizer_of_eq16_and_the_incidence_view_of_ground_effect():
+    from ground_sim.model.aero import incidence_change
+    from ground_sim.model.packing import pack
+    from ground_sim.trim import stabilizer_eq16
+    ac = load_aircraft()
+    a = ac.aero
+    alpha, alpha_ht = 0.05, -0.02
+    assert stabilizer_eq16(ac, alpha, alpha_ht) == pytest.approx(
+        alpha_ht - alpha + a.eps0 + a.deda * alpha)
+    md = pack(ac)
+    # on the runway at alpha = 0: K = 1, dCL = 0.035, dCm = -0.008 (747 flaps 10 table)
+    d_alpha, d_eps = incidence_change(0.0, 0.0, md.P, ac.geometry.b, md.tables)
+    assert d_alpha == pytest.approx(-0.035 / a.CLalpha)
+    assert d_eps == pytest.approx(0.008 / a.Cmih)
+    assert d_alpha < 0.0 and d_eps < 0.0          # less incidence needed, less downwash
+    # out of ground effect (h/b > 0.46) nothing changes
+    assert incidence_change(0.1, 20.0, md.P, ac.geometry.b, md.tables) == (0.0, 0.0)

@@ -7,9 +7,8 @@ Human-readable by default (SI, angles also in degrees); ``--json`` prints
 
 from ground_sim.cli import CommandError
 from ground_sim.cli import print_json
+from ground_sim.trim import CASES
 from ground_sim.units import DEG
-
-CASES = ('nose_wheel_liftoff', 'ground_roll', 'air_roll', 'free_air')
 
 
 def add_trim_options(parser):

@@ -8,8 +8,9 @@ more CL at the new incidence; the tail sees less downwash. For a linear lift cur
 ESDU steps add up to one increment at fixed incidence, dCL_GE(alpha, h/b) = -CLalpha d_alpha +
 dCL, which is what the Boeing 747 simulator tables give directly (Hanke & Nordwall 1970, scaled
 by the factor K(h/b)); the reduced tail downwash appears as the nose-down dCm_GE(alpha, h/b).
-Both are exposed, with the equivalent incidence change ``-dCL_GE / CLalpha`` and the equivalent
-downwash reduction ``dCm_GE / Cmih`` (rad), by :func:`ground_effect`.
+:func:`ground_effect` gives both; :func:`incidence_change` expresses them in the ESDU terms,
+the incidence change at given CL ``-dCL_GE / CLalpha`` and the tail downwash change
+``-dCm_GE / Cmih`` (rad, negative: less downwash).
 """
 
 import math
@@ -88,4 +89,5 @@ def incidence_change(alpha, h_gear, P, b, tables):
 
     """
     _, dcl, dcm = ground_effect(alpha, h_gear, b, *tables)
-    return -dcl / P[P_CLA], dcm / P[P_CMIH]
+    # the tail sees alpha + i_h - eps: a downwash change d_eps acts like d_ih = -d_eps
+    return -dcl / P[P_CLA], -dcm / P[P_CMIH]

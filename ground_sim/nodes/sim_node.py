@@ -156,8 +156,8 @@ from ground_sim.params import load_aircraft
 from ground_sim.pilot import JoystickError
 from ground_sim.pilot import load_mapping
 from ground_sim.pilot import pilot_command
+from ground_sim.sim import all_finite
 from ground_sim.sim import InputError
-from ground_sim.sim import rigid_body
 from ground_sim.sim import Simulator
 from ground_sim.sim_config import config_from_values
 from ground_sim.sim_config import ConfigError
@@ -565,8 +565,8 @@ class SimNode(Node):
     def _publish_state(self):
         r = self._last
         x, lag, y, wr = r.x, r.lag, r.y, r.wrenches
-        if not (np.isfinite(y).all() and np.isfinite(wr).all() and np.isfinite(x).all()
-                and np.isfinite(lag).all()):
+        if not (all_finite(y) and all_finite(wr.reshape(-1)) and all_finite(x)
+                and all_finite(lag)):
             self._nonfinite += 1
             self.get_logger().error('non-finite output: publication skipped',
                                     throttle_duration_sec=2.0)
@@ -727,10 +727,8 @@ class SimNode(Node):
             op = self._op
             point = 'trim_' + (op.spec.name if op.spec is not None else self.cfg.trim.case)
         else:
-            x = self.sim.x
-            u = self._u.copy()
-            dx, y, wr = rigid_body(self.sim.md, x, u)
-            op = types.SimpleNamespace(x=x, u=u, dx=dx, y=y, wrenches=wr, spec=None)
+            # linearize() needs only the point (x, u); it evaluates the model itself
+            op = types.SimpleNamespace(x=self.sim.x, u=self._u.copy())
             point = f'current_t{self.sim.t:.3f}'
         try:
             lm = linearize(self.sim.md, op, case=point)
