@@ -1,9 +1,9 @@
 """
 Throughput of the batched compiled engine and of a Dask campaign, against JSBSim's 737.
 
-Run as a script (``.venv/bin/python bench/bench_campaign.py [--provisional]``); it prints a
-Markdown table and one JSON object, and writes ``bench/results/campaign.json``. What is
-measured, in one process, side by side:
+Run as a script (``.venv/bin/python bench/bench_campaign.py [--small] [--provisional]``);
+it prints a Markdown table and one JSON object, and writes ``bench/results/campaign.json``.
+What is measured, in one process, side by side:
 
 Batch engine (``ground_sim.campaign.batch.fly_batch``)
     N = ``N_BATCH`` (1000) default aircraft released at take-off thrust with the FBW law in
@@ -18,13 +18,19 @@ JSBSim
 Campaign on Dask
     ``config/campaigns/tail_strike.yaml`` (engine batch) cut to ``CAMPAIGN_RUNS`` runs x 2
     variants on a LocalCluster of 1 and of 2 workers (one thread each): wall time of
-    :func:`ground_sim.campaign.runner.run_campaign` (cluster start included), its
-    aircraft-steps per second, and the 10 000-takeoff projection (10 000 takeoffs at the
-    campaign's mean steps per takeoff and the 2-worker rate, plus the cluster start).
+    :func:`ground_sim.campaign.runner.run_campaign` (cluster start included) and its
+    aircraft-steps per second (integrated) and takeoff-steps per second (each takeoff's
+    steps, a run's two variants sharing the steps they fly together: ``fly_batch`` share).
+    Then the whole 10 000-takeoff campaign (``BIG_RUNS`` runs x 2 variants) on 2 workers,
+    timed from the command's start to its summary (trim card, cluster, chunks, Parquet),
+    with ``--small`` projected from the 2-worker figure instead.
+Same engine, different weather
+    ``config/campaigns/tail_strike_gusty.yaml`` (wind, shear, gusts, wet runways) cut to
+    ``CAMPAIGN_RUNS`` runs on 2 workers.
 
-Goals: batch >= 10x JSBSim bare (2 threads, medians); a 10 000-takeoff campaign <= 300 s
-(projected); 2 workers >= 1.6x 1 worker. The machine has 2 cores shared with other work:
-the load average is in the machine facts.
+Goals: batch >= 10x JSBSim bare (2 threads, medians); the 10 000-takeoff campaign <= 300 s;
+2 workers >= 1.6x 1 worker. The machine has 2 cores shared with other work: the load average
+is in the machine facts.
 """
 
 import sys
@@ -49,7 +55,8 @@ REPEATS = 3
 JSBSIM_REPEATS = 3
 JSBSIM_SECONDS = 20.0  # [s] simulated roll per JSBSim call
 CAMPAIGN_RUNS = 60     # runs (x 2 variants) of the Dask campaign
-BIG_CAMPAIGN = 10000   # takeoffs of the projected campaign
+BIG_CAMPAIGN = 10000   # takeoffs of the big campaign
+BIG_RUNS = BIG_CAMPAIGN // 2   # its runs (2 variants each)
 
 
 def bench_batch(threads):
@@ -88,20 +95,25 @@ def bench_takeoffs():
             'aircraft_steps_per_s': float(b.steps.sum()) / b.wall_s}
 
 
-def bench_campaign(workers):
-    """The shipped batch campaign cut to CAMPAIGN_RUNS runs on ``workers`` Dask workers."""
+def bench_campaign(workers, name='tail_strike', runs=CAMPAIGN_RUNS, chunk_runs=10):
+    """A shipped batch campaign cut to ``runs`` runs on ``workers`` Dask workers."""
     from ground_sim.campaign.runner import run_campaign
     from ground_sim.campaign.spec import load_campaign
-    camp = load_campaign('tail_strike', runs=CAMPAIGN_RUNS)
-    object.__setattr__(camp, 'chunk_runs', 10)
+    t0 = time.perf_counter()
+    camp = load_campaign(name, runs=runs)
+    object.__setattr__(camp, 'chunk_runs', chunk_runs)
     with tempfile.TemporaryDirectory() as out:
-        t0 = time.perf_counter()
         table, info = run_campaign(camp, out, workers=workers, progress=False)
         wall = time.perf_counter() - t0
     steps = sum(table.column('steps').to_pylist())
-    return {'workers': workers, 'runs': CAMPAIGN_RUNS, 'takeoffs': table.num_rows,
-            'wall_s': wall, 'aircraft_steps': steps, 'aircraft_steps_per_s': steps / wall,
-            'mean_steps_per_takeoff': steps / table.num_rows}
+    flown = sum(table.column('flown_steps').to_pylist())
+    strikes = {v: sum(1 for r in table.to_pylist() if r['variant'] == v and r['tail_strike'])
+               for v in ('protection_on', 'protection_off')}
+    return {'campaign': name, 'workers': workers, 'runs': runs, 'takeoffs': table.num_rows,
+            'wall_s': wall, 'aircraft_steps': flown, 'aircraft_steps_per_s': flown / wall,
+            'takeoff_steps': steps, 'takeoff_steps_per_s': steps / wall,
+            'shared_fraction': 1.0 - flown / steps, 'mean_steps_per_takeoff': steps
+            / table.num_rows, 'tail_strikes': strikes}
 
 
 def bench_cluster_start():
@@ -124,10 +136,29 @@ def bench_jsbsim(peer):
             'steps_per_s': spread(c['steps_per_s'] for c in calls)}
 
 
+LIMITS = ('the kernel: 4 evaluations of equations_of_motion.model per RK4 step (the first '
+          'reused while the command and the air are unchanged), about 0.5 us each, scalar per '
+          'aircraft: about 30 % of it in libm (tanh of the tire and seal forces, sincos, the '
+          'ISA pow, atan2 of the slip angles), the rest arithmetic with few loops to '
+          'vectorise; the pilot, law, environment and detector are a few % of a step. A '
+          'campaign adds the sampling and scenario building per run (Python) and the cluster '
+          'start; 2 cores shared with other processes')
+TRIED = ('numba refcounting of array arguments took half of a step (perf: NRT_incref/decref '
+         'atomics): borrowed views without it (model._jit.borrow) gave 1.6x; work arrays '
+         'instead of per-call allocations and no air-data outputs in the inner RK4 stages '
+         '1.1x; skipping pow for isothermal struts 1.1x; inline="always" everywhere 1.1x '
+         'more but 3.5 min of compilation (rejected); fastmath without nnan/ninf 1.1x more '
+         'but the batch could no longer equal the harness bit for bit (rejected); SVML '
+         'vector transcendentals need an SVML-patched llvmlite (the wheel is not). Campaigns: '
+         'a run\'s variants share their flight until their laws differ (fly_batch share=)')
+
+
 def main(argv=None):
     """Run the benchmark, print the table and the JSON, write the result; return 0/1."""
     import json
-    provisional, _ = provisional_flag(sys.argv[1:] if argv is None else argv)
+    args = list(sys.argv[1:] if argv is None else argv)
+    small = '--small' in args
+    provisional, _ = provisional_flag([a for a in args if a != '--small'])
     machine = machine_facts()
     b1 = bench_batch(1)
     b2 = bench_batch(2)
@@ -135,11 +166,17 @@ def main(argv=None):
     tk = bench_takeoffs()
     c1 = bench_campaign(1)
     c2 = bench_campaign(2)
+    gusty = bench_campaign(2, 'tail_strike_gusty')
     start = bench_cluster_start()
     jsb_rate = jsb.get('steps_per_s', {}).get('median', float('nan'))
     r1 = b1['aircraft_steps_per_s']['median'] / jsb_rate
     r2 = b2['aircraft_steps_per_s']['median'] / jsb_rate
-    big = BIG_CAMPAIGN * c2['mean_steps_per_takeoff'] / c2['aircraft_steps_per_s'] + start
+    if small:
+        big_run = None
+        big = BIG_CAMPAIGN * c2['mean_steps_per_takeoff'] / c2['takeoff_steps_per_s'] + start
+    else:
+        big_run = bench_campaign(2, runs=BIG_RUNS, chunk_runs=50)
+        big = big_run['wall_s']
     scaling = c2['aircraft_steps_per_s'] / c1['aircraft_steps_per_s']
     thread_scaling = b2['aircraft_steps_per_s']['median'] / b1['aircraft_steps_per_s']['median']
     figures = {'dt_s': DT, 'batch_1_thread': b1, 'batch_2_threads': b2, 'jsbsim': jsb,
@@ -148,17 +185,15 @@ def main(argv=None):
                'ratios': {'batch_1_thread_vs_jsbsim_bare': r1,
                           'batch_2_threads_vs_jsbsim_bare': r2,
                           'threads_2_vs_1': thread_scaling, 'workers_2_vs_1': scaling},
-               'campaign_10k_takeoffs_projected_s': big,
-               'limits': ('the kernel: 4 evaluations of equations_of_motion.model per RK4 '
-                          'step (the first reused when the command is unchanged, 9 steps '
-                          'in 10) at about 0.8 us each (bench model.json derivative), '
-                          'scalar per aircraft; the pilot, law and detector are a few % of '
-                          'a step; 2 cores shared with other processes')}
+               'campaign_gusty_2_workers': gusty, 'campaign_10k': big_run,
+               'campaign_10k_takeoffs_s': big,
+               'campaign_10k_measured': big_run is not None,
+               'limits': LIMITS, 'tried': TRIED}
     goals = [
         goal('batch_vs_jsbsim', r2 >= 10.0, round(r2, 2), '>= 10x JSBSim bare (2 threads)',
              'x'),
-        goal('campaign_10k_s', big <= 300.0, round(big, 1), '<= 300 s (projected, 2 '
-             'workers)', 's'),
+        goal('campaign_10k_s', big <= 300.0, round(big, 1), '<= 300 s (2 workers, '
+             + ('projected)' if small else 'measured)'), 's'),
         goal('workers_2_vs_1', scaling >= 1.6, round(scaling, 2), '>= 1.6x', 'x'),
     ]
     print('| figure | value |\n|---|---|')
@@ -169,7 +204,10 @@ def main(argv=None):
                     ('takeoffs/s, 2 threads', tk['takeoffs_per_s']),
                     ('campaign 1 worker, aircraft-steps/s', c1['aircraft_steps_per_s']),
                     ('campaign 2 workers, aircraft-steps/s', c2['aircraft_steps_per_s']),
-                    ('10 000-takeoff campaign, projected [s]', big)):
+                    ('campaign 2 workers, takeoff-steps/s', c2['takeoff_steps_per_s']),
+                    ('gusty campaign 2 workers, aircraft-steps/s',
+                     gusty['aircraft_steps_per_s']),
+                    ('10 000-takeoff campaign [s]', big)):
         print(f'| {name} | {v:.4g} |')
     print(json.dumps(figures, indent=1, default=str))
     return write_result('campaign', '.venv/bin/python bench/bench_campaign.py'

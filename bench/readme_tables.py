@@ -290,26 +290,40 @@ def campaign_section(res):
     c1, c2, r = f['campaign_1_worker'], f['campaign_2_workers'], f['ratios']
     if 'error' in j:
         return [f"JSBSim failed: {j['error']}"]
-    return [
+    lines = [
         f"{b1['aircraft']} aircraft x {b1['sim_s_each']:g} s at dt = 1 ms in one compiled "
         'call (`campaign.batch.fly_batch`), median (range) of the repeats, beside JSBSim '
-        "1.3.3's 737 bare `run()` in the same process.",
+        "1.3.3's 737 bare `run()` in the same process. Campaigns: aircraft-steps integrated "
+        "per second, and takeoff-steps (each takeoff's steps; a run's two law variants fly "
+        'once until their laws differ, `fly_batch(share=...)`).',
         '',
-        '| what | aircraft-steps/s | / JSBSim |',
-        '|---|---|---|',
-        f"| batch, 1 thread | {_r(b1['aircraft_steps_per_s'], '.3g')} | "
+        '| what | aircraft-steps/s | takeoff-steps/s | / JSBSim |',
+        '|---|---|---|---|',
+        f"| batch, 1 thread | {_r(b1['aircraft_steps_per_s'], '.3g')} | | "
         f"{r['batch_1_thread_vs_jsbsim_bare']:.2f} |",
-        f"| batch, 2 threads | {_r(b2['aircraft_steps_per_s'], '.3g')} | "
+        f"| batch, 2 threads | {_r(b2['aircraft_steps_per_s'], '.3g')} | | "
         f"**{r['batch_2_threads_vs_jsbsim_bare']:.2f}** |",
-        f"| JSBSim 737 bare `run()` | {_r(j['steps_per_s'], '.3g')} | 1 |",
-        f"| Dask campaign, 1 worker ({c1['takeoffs']} takeoffs) | "
-        f"{c1['aircraft_steps_per_s']:.3g} | |",
-        f"| Dask campaign, 2 workers | {c2['aircraft_steps_per_s']:.3g} | |",
-        '',
-        f"{tk['takeoffs_per_s']:.1f} whole takeoffs/s on 2 threads; 2 workers / 1: "
-        f"{r['workers_2_vs_1']:.2f}x; a 10 000-takeoff campaign projected at "
-        f"{f['campaign_10k_takeoffs_projected_s']:.0f} s. Limit: {f['limits']}.",
+        f"| JSBSim 737 bare `run()` | {_r(j['steps_per_s'], '.3g')} | | 1 |",
     ]
+    rows = [(f"Dask campaign `tail_strike`, 1 worker ({c1['takeoffs']} takeoffs)", c1),
+            ('Dask campaign `tail_strike`, 2 workers', c2),
+            (f"Dask campaign `tail_strike_gusty`, 2 workers "
+             f"({f['campaign_gusty_2_workers']['takeoffs']} takeoffs)",
+             f['campaign_gusty_2_workers'])]
+    if f.get('campaign_10k'):
+        rows.append((f"Dask campaign `tail_strike`, 2 workers, {f['campaign_10k']['takeoffs']}"
+                     ' takeoffs', f['campaign_10k']))
+    for name, c in rows:
+        lines.append(f"| {name} | {c['aircraft_steps_per_s']:.3g} | "
+                     f"{c['takeoff_steps_per_s']:.3g} | |")
+    big = f['campaign_10k_takeoffs_s']
+    when = 'measured' if f.get('campaign_10k_measured') else 'projected'
+    lines += ['',
+              f"{tk['takeoffs_per_s']:.1f} whole takeoffs/s on 2 threads; 2 workers / 1: "
+              f"{r['workers_2_vs_1']:.2f}x; the 10 000-takeoff campaign: {big:.0f} s "
+              f"({when}, from the command's start to its summary). Limit: {f['limits']}. "
+              f"Tried: {f['tried']}."]
+    return lines
 
 
 def cert_section(res):

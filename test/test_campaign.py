@@ -94,7 +94,7 @@ def cli_error(capsys, argv):
 
 
 @pytest.mark.parametrize('name, engine', [('tail_strike', 'batch'),
-                                          ('tail_strike_gusty', 'harness')])
+                                          ('tail_strike_gusty', 'batch')])
 def test_shipped_campaigns_load(name, engine):
     """The shipped campaigns: two variants, two techniques, within the envelope."""
     c = load_campaign(name)

@@ -140,6 +140,53 @@ def test_batch_time_limit_and_lengths(aircraft):
         fly_batch([ac, ac], [0.04, 0.05, 0.06], 0.1, cfg)
 
 
+def test_shared_variants_equal_separate_flights(aircraft):
+    """
+    share=: a run's law variants fly once while their laws agree and fork where they first
+    differ; every row equals its own separate flight bit for bit.
+    """
+    ac = aircraft[0]
+    cfg = load_pitch_law_config()
+    off = replace(cfg, protection_enabled=False)
+    nosas = replace(cfg, sas_enabled=False)
+    laws = [cfg, off, nosas] * 3
+    rates = [2.5 * DEG] * 3 + [6.0 * DEG] * 3 + [8.0 * DEG] * 3
+    full = [False] * 6 + [True] * 3
+    alone = fly_batch([ac] * 9, rates, 15.0 * DEG, laws, full_aft=full, record_every=10)
+    shared = fly_batch([ac] * 9, rates, 15.0 * DEG, laws, full_aft=full, record_every=10,
+                       share=[3, 3, 3])
+    for name in ('xs', 'y', 'events', 'extremes', 'record', 'steps', 'protection_was_active'):
+        assert np.array_equal(getattr(alone, name), getattr(shared, name), equal_nan=True), name
+    assert alone.reason == shared.reason
+    f = shared.forked_at
+    # SAS off differs at the second law step; protection off only once the protection acts:
+    # never in the normal rotation, during the fast ones (after V_R, about 34.6 s)
+    assert np.isnan(f[[0, 3, 6, 1]]).all() and list(f[[2, 5, 8]]) == [10.0, 10.0, 10.0]
+    assert 34600 < f[4] < shared.steps[4] and 34600 < f[7] < shared.steps[7]
+    assert shared.flown_steps < 0.75 * alone.flown_steps == 0.75 * alone.steps.sum()
+    with pytest.raises(ValueError, match='rows 0 and 1 share a group but differ in pilot'):
+        fly_batch([ac, ac], [2.5 * DEG, 3.0 * DEG], 15.0 * DEG, cfg, share=[2], t_max=0.1)
+
+
+def test_rotation_delay_equals_the_harness(aircraft):
+    """A rotation 1 s after V_R: the batch equals run_takeoff; the nose lifts 0.95 s later."""
+    ac = aircraft[0]
+    cfg = load_pitch_law_config()
+    b = fly_batch([ac, ac], 3.0 * DEG, 15.0 * DEG, cfg, rotation_delay=[0.0, 1.0])
+    for i, delay in enumerate((0.0, 1.0)):
+        sim = rest_simulator(ac)
+        res = run_takeoff(ac, rotation_rate=3.0 * DEG, target_pitch=15.0 * DEG, sim=sim,
+                          law=PitchLaw(cfg, TailGeometry.from_aircraft(ac)),
+                          rotation_delay=delay)
+        assert b.event_dict(i) == res.events and np.array_equal(b.xs[i], sim._xs)
+    ev = [b.event_dict(i) for i in range(2)]
+    # measured: nose wheel 0.352 -> 1.304 s after V_R, main gear 3.116 -> 3.893 s, +68 m
+    nose = [e['nose_wheel_liftoff']['t_s'] - e['v_r']['t_s'] for e in ev]
+    assert nose[1] - nose[0] == pytest.approx(0.952, abs=0.01)
+    assert ev[1]['main_gear_liftoff']['x_m'] - ev[0]['main_gear_liftoff']['x_m'] == \
+        pytest.approx(68.0, abs=2.0)
+
+
 # ------------------------------------------------------------------------------ campaigns
 def test_batch_campaign_rows_equal_the_harness(tmp_path):
     """engine batch: each row's outcomes equal run_takeoff of the run's scenario, bitwise."""
@@ -150,12 +197,20 @@ def test_batch_campaign_rows_equal_the_harness(tmp_path):
     from ground_sim.campaign.spec import sample_inputs
     path = tmp_path / 'b.yaml'
     path.write_text(
-        'campaign:\n  scenario: normal\n  engine: batch\n  runs: 2\n  seed: 3\n'
+        'campaign:\n  scenario: normal\n  engine: batch\n  runs: 2\n  seed: 5\n'
         '  inputs:\n    mass_kg: {kind: uniform, low: 55000.0, high: 79016.0}\n'
         '    cg_mac_pct: {kind: uniform, low: 12.0, high: 33.0}\n'
+        '    wind_speed_kt: {kind: uniform, low: 5.0, high: 15.0}\n'
+        '    wind_from_deg: {kind: uniform, low: 0.0, high: 360.0}\n'
+        '    turbulence_w20_kt: {kind: fixed, value: 15.0}\n'
+        '    gust_amplitude_kt: {kind: uniform, low: -10.0, high: 10.0}\n'
+        '    gust_start_s: {kind: uniform, low: 30.0, high: 40.0}\n'
+        '    engine_failure_probability: 0.5\n'
+        '    engine_failure_cas_kt: {kind: uniform, low: 90.0, high: 140.0}\n'
+        '  runway:\n    - {surface: wet}\n'
         '  techniques:\n    - name: abusive\n      rotation_speed_offset_kt: {kind: uniform, '
         'low: -15.0, high: -5.0}\n      rotation_rate_deg_s: {kind: uniform, low: 5.0, '
-        'high: 7.0}\n')
+        'high: 7.0}\n      rotation_delay_s: {kind: uniform, low: 0.2, high: 1.5}\n')
     c = load_campaign(str(path))
     assert c.trim_card is not None
     rows = batch_rows(c, 0, 2)
@@ -171,24 +226,95 @@ def test_batch_campaign_rows_equal_the_harness(tmp_path):
         assert r['tail_strike'] == s['tail_strike']
         assert r['protection_was_active'] == s['protection_was_active']
         assert r['screen_35ft_x_m'] == s['screen_35ft_x_m']
-        assert r['liftoff_x_m'] == s['liftoff_x_m']
+        assert r["liftoff_x_m"] == s["liftoff_x_m"]
+    # the runs fly their environment: a wet runway, wind, and an engine cut in run 0
+    assert [r['engine_failure'] for r in rows] == [True, True, False, False]
+    assert {r['runway_surface'] for r in rows} == {'wet'}
+    assert all(r['wind_speed_kt'] >= 5.0 and r['end_reason'] == 'done' for r in rows)
+    assert all(0.2 <= r['rotation_delay_s'] <= 1.5 for r in rows)
     # protection on vs off on the same inputs: the law keeps more clearance
     assert rows[0]['min_tail_clearance_m'] > rows[1]['min_tail_clearance_m']
     assert rows[0]['mass_kg'] == rows[1]['mass_kg']
 
 
 def test_batch_engine_refuses_what_it_cannot_fly(tmp_path):
-    """Wind, runway choices or a windy base scenario with engine batch: the key is named."""
+    """A base scenario with an actuator jam, or with a direct-law profile: the key is named."""
     from ground_sim.campaign.spec import CampaignError
     from ground_sim.campaign.spec import load_campaign
-    path = tmp_path / 'b.yaml'
+    for scenario, words in (('actuator_jam', "'actuator_jam': the batch engine flies engine "
+                                             'cuts only'),
+                            ('dry_rto', "'reject'")):
+        path = tmp_path / 'b.yaml'
+        path.write_text(f'campaign:\n  scenario: {scenario}\n  engine: batch\n')
+        with pytest.raises(CampaignError) as err:
+            load_campaign(str(path))
+        assert tuple(err.value.paths) == ('campaign.scenario',) and words in str(err.value)
+    # the wind, runway and engine-failure inputs are the batch engine's now
     path.write_text('campaign:\n  scenario: crosswind_gusty\n  engine: batch\n'
                     '  inputs:\n    wind_speed_kt: {kind: uniform, low: 0.0, high: 10.0}\n'
-                    '  runway:\n    - {surface: wet}\n')
-    with pytest.raises(CampaignError) as err:
-        load_campaign(str(path))
-    assert set(err.value.paths) >= {'campaign.inputs.wind_speed_kt', 'campaign.runway',
-                                    'campaign.scenario'}
+                    '    engine_failure_probability: 0.5\n  runway:\n    - {surface: wet}\n')
+    assert load_campaign(str(path)).engine == 'batch'
+
+
+def _windy(cut):
+    """A gusty, turbulent crosswind on a wet runway at 2000 ft, ISA+10 (engine cut at 100 kt)."""
+    from ground_sim.flight.scenario import Action
+    from ground_sim.flight.scenario import Event
+    from ground_sim.flight.scenario import Gust
+    from ground_sim.flight.scenario import load_scenario
+    from ground_sim.flight.scenario import Trigger
+    from ground_sim.flight.scenario import Turbulence
+    base = load_scenario('normal')
+    wind = replace(base.wind, speed_kt=12.0, from_deg=300.0,
+                   turbulence=Turbulence('dryden', w20_kt=20.0, seed=7),
+                   gusts=(Gust(start_s=33.0, length_m=120.0, amplitude_kt=-8.0),
+                          Gust(start_s=36.0, length_m=80.0, amplitude_kt=4.0, vertical=True)))
+    events = (Event('cut', Trigger('cas_kt', 100.0), Action('engine_cut', engine='left')),) \
+        if cut else ()
+    return replace(base, wind=wind, runway=replace(base.runway, surface='wet'),
+                   airport=replace(base.airport, elevation_ft=2000.0, isa_deviation_c=10.0),
+                   events=events)
+
+
+def test_batch_environment_equals_the_harness():
+    """
+    Wind, shear, turbulence, gusts, a wet runway, the airport and an engine cut, with the
+    lateral pilot: each batch row equals run_takeoff with the scenario's Environment bitwise.
+    """
+    from ground_sim.flight.environment import Environment
+    from ground_sim.flight.environment import pack_options
+    from ground_sim.flight.environment import scenario_aircraft
+    from ground_sim.flight.scenario_run import scenario_profile
+    scs = [_windy(False), _windy(True), _windy(False)]
+    ac = scenario_aircraft(scs[0])
+    lat = scenario_profile(scs[0]).lateral
+    cfg = load_pitch_law_config(aircraft=ac)
+    lats = [lat, lat, None]
+    b = fly_batch([ac] * 3, 2.5 * DEG, 12.0 * DEG, cfg, environment=scs, lateral=lats,
+                  record_every=10, t_max=80.0)
+    col = {n: i for i, n in enumerate(RECORD)}
+    for i, sc in enumerate(scs):
+        sim = rest_simulator(ac, **pack_options(sc))
+        res = run_takeoff(ac, rotation_rate=2.5 * DEG, target_pitch=12.0 * DEG, sim=sim,
+                          law=PitchLaw(cfg, TailGeometry.from_aircraft(ac)), t_max=80.0,
+                          environment=Environment(sc, ac.geometry.b), lateral=lats[i])
+        assert b.event_dict(i) == res.events
+        assert np.array_equal(b.xs[i], sim._xs) and np.array_equal(b.y[i], sim._y)
+        assert b.steps[i] == round(sim.t / sim.dt)
+        clearance = res.summary['min_tail_clearance_m']
+        assert (math.isnan(b.extremes[i, 1]) if clearance is None
+                else b.extremes[i, 1] == clearance)
+        n = int(np.sum(~np.isnan(b.record[i, :, 0])))
+        for name in RECORD:
+            assert np.array_equal(b.record[i, :n, col[name]], res.history[name][:n]), name
+    # the physics: the pilot holds the centre line in the crosswind (6.7 m measured), and
+    # after the engine cut (21.8 m, a continued takeoff); without pedals the wind takes the
+    # aircraft off the side of a wet runway (22.2 s measured)
+    assert b.reason[:2] == ['screen_35ft', 'screen_35ft']
+    assert 3.0 < b.extremes[0, 2] < 12.0 and 12.0 < b.extremes[1, 2] < 30.0
+    assert b.reason[2] == 'runway excursion' and 18.0 < b.steps[2] * 1e-3 < 27.0
+    # the cut costs distance: 35 ft further down the runway
+    assert b.events[1, 3, 1] > b.events[0, 3, 1] + 300.0
 
 
 def test_batch_campaign_on_dask_equals_in_process(tmp_path):

@@ -65,5 +65,9 @@ def test_fly_and_up_agree_on_the_takeoff_events(tmp_path, capsys):
     # the climb after lift-off feels the transport more (measured 0.0 and 0.41 deg apart)
     assert up['summary']['max_pitch_deg'] == pytest.approx(off['summary']['max_pitch_deg'],
                                                            abs=0.6)
-    assert up['summary']['liftoff_x_m'] == pytest.approx(off['summary']['liftoff_x_m'],
-                                                         abs=5.0)
+    # the distance from V_R to lift-off: the brake release itself waits for the pilot node's
+    # Joy, which arrives later in simulation time the faster the simulator runs (the whole
+    # roll then shifts: 14 m in one full-suite run); from V_R on the law is in lockstep
+    for r in (up, off):
+        r['vr_to_liftoff_m'] = r['events']['main_gear_liftoff']['x_m'] - r['events']['v_r']['x_m']
+    assert up['vr_to_liftoff_m'] == pytest.approx(off['vr_to_liftoff_m'], abs=5.0)

@@ -59,6 +59,26 @@ def test_one_engine_fctm_figures():
     assert not s['runway_exit']
 
 
+def test_late_rotation_and_no_lateral_pilot():
+    """pilot.rotation_delay_s starts the rotation later; pilot.lateral none leaves the pedals."""
+    sc = load_scenario('normal')
+    late = run_scenario(replace(sc, pilot=replace(sc.pilot, rotation_delay_s=1.0)))
+    base = flown('normal')
+    ev, ev0 = late.events, base.events
+    assert ev['v_r']['t_s'] == ev0['v_r']['t_s']
+    # the nose wheel lifts 0.95 s later (measured): with more speed it unloads sooner
+    lag = (ev['nose_wheel_liftoff']['t_s'] - ev0['nose_wheel_liftoff']['t_s'])
+    assert lag == pytest.approx(0.95, abs=0.02)
+    # the aircraft gains speed meanwhile: lift-off later by less than the delay, further on
+    assert 0.5 < ev['main_gear_liftoff']['t_s'] - ev0['main_gear_liftoff']['t_s'] < 1.0
+    assert ev['main_gear_liftoff']['x_m'] > ev0['main_gear_liftoff']['x_m'] + 50.0
+    wind = replace(sc.wind, speed_kt=15.0, from_deg=90.0)
+    held = run_scenario(replace(sc, wind=wind))
+    free = run_scenario(replace(sc, wind=wind, pilot=replace(sc.pilot, lateral='none')))
+    assert held.summary['max_lateral_deviation_m'] < 0.5 * free.summary[
+        'max_lateral_deviation_m']
+
+
 def test_same_scenario_same_seed_bit_identical():
     a = run_scenario('crosswind_gusty')
     b = run_scenario('crosswind_gusty')

@@ -1,11 +1,11 @@
 # Tail-strike risk of the FBW pitch law across the CG and weight envelope, normal and abusive
 # rotations: protection on vs off on common random numbers (the same inputs for both).
 # Engine batch: the compiled batch engine flies the offline FBW takeoff (brake release at
-# take-off thrust, calm air, dry runway at sea level; equal bit for bit to
+# take-off thrust, here in calm air on a dry runway at sea level; equal bit for bit to
 # ground_sim.flight.harness.run_takeoff with the pitch law), with the stabilizer from a trim
 # card over the envelope. Units in the key names; distributions: fixed, normal, uniform,
 # truncated, discrete (ground_sim.campaign.spec). Envelope: CG 12 .. 33 % MAC, mass
-# 55 t .. MTOW (79 016 kg). tail_strike_gusty.yaml adds wind, gusts and wet runways.
+# 55 t .. MTOW (79 016 kg). tail_strike_gusty.yaml adds wind, gusts and wet runways (batch too).
 campaign:
   description: tail-strike risk over the envelope, normal and abusive rotations, protection on vs off
   scenario: normal                 # config/scenarios/normal.yaml (FBW law, calm, dry)

@@ -1,7 +1,9 @@
 # Tail-strike risk of the FBW pitch law across the CG and weight envelope, normal and abusive
 # rotations, gusty wind and wet runways: protection on vs off on common random numbers.
-# Each run is the whole scenario through the one harness (engine harness, about 0.6 s of
-# one core per flight); tail_strike.yaml is the calm-air campaign on the batch engine.
+# Engine batch: the compiled batch engine flies each run's offline FBW takeoff in its wind
+# (log shear, the 1-cos gust), on its runway, with the lateral pilot holding the centre line
+# (equal bit for bit to ground_sim.flight.harness.run_takeoff with the scenario's
+# Environment); engine: harness flies the whole scenario profile instead (0.6 s a flight).
 # Units in the key names; distributions: fixed, normal, uniform, truncated, discrete
 # (ground_sim.campaign.spec). Envelope: CG 12 .. 33 % MAC, mass 55 t .. MTOW (79 016 kg).
 campaign:
@@ -9,6 +11,7 @@ campaign:
   scenario: normal                 # config/scenarios/normal.yaml (FCTM rotation, FBW law)
   runs: 2000
   seed: 20261215
+  engine: batch
   chunk_runs: 25
   worst_k: 3
   inputs:

@@ -34,7 +34,23 @@ import math
 import numba
 import numpy as np
 
-from ground_sim.model.equations_of_motion import model
+from ground_sim.model._jit import borrow
+from ground_sim.model.layout import P_FAIL_L
+from ground_sim.model.layout import P_FAIL_R
+from ground_sim.model.layout import P_GUST_P
+from ground_sim.model.layout import P_GUST_Q
+from ground_sim.model.layout import P_GUST_R
+from ground_sim.model.layout import P_WIND_D
+from ground_sim.model.layout import P_WIND_E
+from ground_sim.model.layout import P_WIND_N
+from ground_sim.model.wind import log_shear
+from ground_sim.model.wind import low_altitude_scales
+from ground_sim.model.wind import N_STATE as N_TURB_STATE
+from ground_sim.model.wind import turbulence_step
+from ground_sim.pilots.mapping import surface_deflection
+from ground_sim.pilots.scripted import lateral_demand
+from ground_sim.pilots.scripted import lateral_gains
+from ground_sim.model.equations_of_motion import model_work
 from ground_sim.model.equations_of_motion import N_OUT
 from ground_sim.model.equations_of_motion import N_XS
 from ground_sim.model.equations_of_motion import rk4_advance
@@ -42,6 +58,7 @@ from ground_sim.state import N_U
 from ground_sim.state import U
 from ground_sim.state import X
 from ground_sim.state import Y
+from ground_sim.units import FT
 from ground_sim.units import KT
 
 #: fields of the law configuration array (PitchLawConfig and TailGeometry), in order
@@ -67,6 +84,34 @@ REASONS = ('', 'screen_35ft', 'time limit', 'non-finite state', 'runway excursio
 #: channels recorded every ``record_every`` steps (harness names)
 RECORD = ('t', 'x_e', 'theta', 'q', 'v_cal', 'h_gear', 'tail_clearance', 'delta_e_cmd')
 
+#: the environment of a row (:func:`env_array`): wind, shear, turbulence, engine cut, gusts
+ENV = ('active', 'wind_mps', 'shear', 'z0_m', 'dir_n', 'dir_e', 'dir_d', 'turbulence',
+       'w20_mps', 'span_m') + tuple(f'tau_{a}{k}' for a in 'uvw' for k in range(3)) \
+    + tuple(f'weight_{a}{k}' for a in 'uvw' for k in range(3)) \
+    + ('cut', 'cut_cas_kt', 'cut_left', 'cut_loss', 'gusts')
+MAX_GUSTS = 4
+#: fields of each gust after :data:`ENV`
+GUST = ('start_s', 'length_m', 'amplitude_mps', 'ramp', 'vertical', 'dir_n', 'dir_e', 'dir_d')
+N_ENV = len(ENV) + MAX_GUSTS * len(GUST)
+(E_ON, E_WIND, E_SHEAR, E_Z0, E_DIR, _, _, E_TURB, E_W20, E_SPAN) = range(10)
+E_TAU = 10
+E_WEIGHT = 19
+E_CUT, E_CUT_CAS, E_CUT_LEFT, E_CUT_LOSS, E_NGUST = range(28, 33)
+E_GUST = len(ENV)
+#: the environment's running state: t_last (NaN: none yet), air distance [m], cut fired,
+#: the noise row, gust starts [m of air distance] (NaN: not yet), turbulence filters and
+#: gusts (model.wind.turbulence_step)
+ES_TLAST, ES_DIST, ES_FIRED, ES_NOISE = range(4)
+ES_GUST = 4
+ES_Z = ES_GUST + MAX_GUSTS
+ES_OUT = ES_Z + N_TURB_STATE
+N_ENV_STATE = ES_OUT + 6
+
+#: the lateral pilot of a row (:func:`ground_sim.pilots.scripted.lateral_demand`'s gains,
+#: then the aileron and rudder limits [rad]); ``on`` 0: no wheel and pedals
+LATERAL = ('on', 'k_psi', 'k_r', 'k_i', 'k_y', 'k_vy', 'psi_lim', 'k_phi', 'k_p', 'a_lo',
+           'a_hi', 'r_lo', 'r_hi')
+
 _LC = {n: i for i, n in enumerate(LAW_CONFIG)}
 _LS = {n: i for i, n in enumerate(LAW_STATE)}
 (C_QMAX, C_KFF, C_KQ, C_KI, C_TRIM, C_EMIN, C_EMAX, C_SAS, C_PROT, C_MARGIN, C_TANT, C_POFF,
@@ -76,11 +121,13 @@ _LS = {n: i for i, n in enumerate(LAW_STATE)}
 _Q, _THETA, _X_E, _Y_E, _PSI, _PHI = int(X.Q), int(X.THETA), int(X.X_E), int(X.Y_E), \
     int(X.PSI), int(X.PHI)
 _V_TRUE, _V_CAL, _GS = int(Y.V_TRUE), int(Y.V_CAL), int(Y.GROUND_SPEED)
+_H_CG = int(Y.H_CG)
 _L_NOSE, _L_LEFT, _L_RIGHT = int(Y.LOAD_NOSE), int(Y.LOAD_LEFT), int(Y.LOAD_RIGHT)
 _S_LEFT, _S_RIGHT = int(Y.STROKE_LEFT), int(Y.STROKE_RIGHT)
 _W_NOSE, _W_LEFT, _W_RIGHT = int(Y.WOW_NOSE), int(Y.WOW_LEFT), int(Y.WOW_RIGHT)
 _H_GEAR, _TAIL = int(Y.H_GEAR), int(Y.TAIL_CLEARANCE)
-_DE = int(U.DELTA_E)
+_DE, _DA, _DR = int(U.DELTA_E), int(U.DELTA_A), int(U.DELTA_R)
+_P, _R = int(X.P), int(X.R)
 _WOW = 0.5                     # control_laws.WOW_THRESHOLD
 _STOP, _MOVING = 0.5, 10.0     # events.STOP_SPEED, events.MOVING_SPEED [m/s]
 
@@ -88,6 +135,26 @@ _njit = numba.njit(cache=True, nogil=True)
 
 
 # ------------------------------------------------------------------------------ pilot, law
+_lateral_demand = _njit(lateral_demand)
+_surface_deflection = _njit(surface_deflection)
+
+
+@_njit
+def _lateral(t, xs, u, lat, lst):
+    """FbwStickPilot's wheel and pedals (``lst``: prev t (NaN: none), prev y_e, vy, trim)."""
+    dt = 0.0
+    if not math.isnan(lst[0]) and t > lst[0]:
+        dt = t - lst[0]
+        lst[2] = (xs[_Y_E] - lst[1]) / dt
+    lst[0] = t
+    lst[1] = xs[_Y_E]
+    roll, yaw, lst[3] = _lateral_demand(xs[_Y_E], lst[2], xs[_PSI], xs[_R], xs[_PHI], xs[_P],
+                                        lst[3], dt, lat[1], lat[2], lat[3], lat[4], lat[5],
+                                        lat[6], lat[7], lat[8])
+    u[_DA] = _surface_deflection(roll, lat[10], lat[9])
+    u[_DR] = _surface_deflection(yaw, lat[11], lat[12])
+
+
 @_njit
 def fbw_stick(theta, rotation_rate, target_pitch, q_max, full_aft, k_theta=1.0):
     """:func:`ground_sim.pilots.scripted.fbw_stick`, compiled: stick [-1, 1]."""
@@ -264,46 +331,259 @@ def _detect(t, xs, y, v_r, half_width, screen, ev, ex, flags):
         ex[6] = y[_H_GEAR]
 
 
-# ------------------------------------------------------------------------------ the loop
+# ------------------------------------------------------------------------------ environment
+_log_shear = _njit(log_shear)
+_low_altitude_scales = _njit(low_altitude_scales)
+
+
 @_njit
-def _fly_one(xs, y, wr, u, P, G, khb, kval, atab, dcl, dcm, pilot, lc, dt, t_max, law_steps,
-             screen, ev, ex, status, rec, record_every):
-    """One aircraft of :func:`fly_batch` (all arrays are this row's)."""
-    k1 = np.empty(N_XS)
-    k2 = np.empty(N_XS)
-    k3 = np.empty(N_XS)
-    k4 = np.empty(N_XS)
-    tmp = np.empty(N_XS)
-    before = np.empty(N_XS)
-    u_eval = np.empty(N_U)
-    ls = np.empty(len(LAW_STATE))
-    lo = np.empty(len(LAW_OUT))
-    law_reset(ls)
-    flags = np.zeros(2)
+def _one_minus_cosine(s, amplitude, length, ramp):
+    """:func:`ground_sim.model.wind.one_minus_cosine` (``ramp``: shape 'ramp'), compiled."""
+    if s < 0.0:
+        return 0.0
+    if not ramp:
+        return 0.5 * amplitude * (1.0 - math.cos(2.0 * math.pi * s / length)) if s <= length \
+            else 0.0
+    return 0.5 * amplitude * (1.0 - math.cos(math.pi * s / length)) if s <= length \
+        else amplitude
+
+
+@_njit
+def _env_update(t, xs, y, P, ep, es, xi):
+    """
+    :meth:`ground_sim.flight.environment.Environment.update`, compiled, for what a campaign
+    varies: the engine cut at a CAS, the mean wind with its shear, Dryden/von Karman
+    turbulence (``xi``: this row's noise, 4 per update) and the discrete gusts, written into
+    ``P`` like :meth:`Simulator.set_air`. Returns True when ``P`` changed (the air or a
+    failure): the next RK4 step then evaluates its first stage again.
+
+    """
+    if math.isnan(es[ES_TLAST]):
+        dt = 0.0
+    else:
+        dt = t - es[ES_TLAST]
+    es[ES_TLAST] = t
+    # triggers and actions (Environment._triggers, _apply): the campaign's engine cut
+    cut = False
+    if ep[E_CUT] != 0.0 and es[ES_FIRED] == 0.0 and y[_V_CAL] / KT >= ep[E_CUT_CAS]:
+        es[ES_FIRED] = 1.0
+        cut = True
+        if ep[E_CUT_LEFT] != 0.0:
+            P[P_FAIL_L] = ep[E_CUT_LOSS]
+        else:
+            P[P_FAIL_R] = ep[E_CUT_LOSS]
+    # the air (Environment._air)
+    h = max(y[_H_CG], 0.0)
+    speed = ep[E_WIND]
+    if ep[E_SHEAR] != 0.0:
+        speed = _log_shear(h, speed, ep[E_Z0])
+    wn = ep[E_DIR] * speed
+    we = ep[E_DIR + 1] * speed
+    wd = ep[E_DIR + 2] * speed
+    psi = xs[_PSI]
+    cps = math.cos(psi)
+    sps = math.sin(psi)
+    ds = max(y[_V_TRUE], 0.0) * dt
+    es[ES_DIST] += ds
+    gp = 0.0
+    gq = 0.0
+    gr = 0.0
+    if ep[E_TURB] != 0.0:
+        su, sv, sw, lu, lv, lw = _low_altitude_scales(h, ep[E_W20])
+        row = int(es[ES_NOISE])
+        es[ES_NOISE] += 1.0
+        g = es[ES_OUT:ES_OUT + 6]
+        turbulence_step(es[ES_Z:ES_Z + N_TURB_STATE], g,
+                        ep[E_TAU:E_TAU + 9].reshape((3, 3)),
+                        ep[E_WEIGHT:E_WEIGHT + 9].reshape((3, 3)), ds, su, sv, sw, lu, lv, lw,
+                        ep[E_SPAN], xi[row])
+        wn = wn + (g[0] * cps - g[1] * sps)
+        we = we + (g[0] * sps + g[1] * cps)
+        wd = wd + g[2]
+        gp = g[3]
+        gq = g[4]
+        gr = g[5]
+    for i in range(int(ep[E_NGUST])):
+        o = E_GUST + i * len(GUST)
+        if math.isnan(es[ES_GUST + i]) and t >= ep[o]:
+            es[ES_GUST + i] = es[ES_DIST]
+        if math.isnan(es[ES_GUST + i]):
+            continue
+        v = _one_minus_cosine(es[ES_DIST] - es[ES_GUST + i], ep[o + 2], ep[o + 1],
+                              ep[o + 3] != 0.0)
+        if ep[o + 4] != 0.0:
+            wn = wn + 0.0
+            we = we + 0.0
+            wd = wd + v
+        else:
+            wn = wn + v * ep[o + 5]
+            we = we + v * ep[o + 6]
+            wd = wd + v * ep[o + 7]
+    changed = (cut or P[P_WIND_N] != wn or P[P_WIND_E] != we or P[P_WIND_D] != wd
+               or P[P_GUST_P] != gp or P[P_GUST_Q] != gq or P[P_GUST_R] != gr)
+    P[P_WIND_N] = wn
+    P[P_WIND_E] = we
+    P[P_WIND_D] = wd
+    P[P_GUST_P] = gp
+    P[P_GUST_Q] = gq
+    P[P_GUST_R] = gr
+    return changed
+
+
+# ------------------------------------------------------------------------------ the loop
+#: a row's loop state (``fly_batch``'s ``st``): the first RK4 stage and the command it was
+#: evaluated at, the law's state and outputs, the detector's flags, the lateral pilot's
+#: state, then rotating, k1_valid, protection, n, n_rec, the step it was forked at (-1)
+#: and the time the pilot saw V_R (NaN: not yet)
+ST_K1 = 0
+ST_UE = ST_K1 + N_XS
+ST_LS = ST_UE + N_U
+ST_LO = ST_LS + len(LAW_STATE)
+ST_FLAGS = ST_LO + len(LAW_OUT)
+ST_LAT = ST_FLAGS + 2
+ST_SC = ST_LAT + 4
+N_ST = ST_SC + 7
+
+
+@_njit
+def _same(a, b):
+    """Element-wise equal, NaN equal to NaN."""
+    for j in range(a.shape[0]):
+        if a[j] != b[j] and not (math.isnan(a[j]) and math.isnan(b[j])):
+            return False
+    return True
+
+
+@_njit
+def _copy_row(i, j, n_rec, xs, y, wr, u, P, ev, ex, rec, es, st):
+    """Row ``j`` takes row ``i``'s flight (its own law state and outputs stay)."""
+    xs[j, :] = xs[i, :]
+    y[j, :] = y[i, :]
+    wr[j, :, :] = wr[i, :, :]
+    u[j, :] = u[i, :]
+    P[j, :] = P[i, :]
+    ev[j, :, :] = ev[i, :, :]
+    ex[j, :] = ex[i, :]
+    rec[j, :n_rec, :] = rec[i, :n_rec, :]
+    es[j, :] = es[i, :]
+    st[j, :ST_LS] = st[i, :ST_LS]
+    st[j, ST_FLAGS:] = st[i, ST_FLAGS:]
+
+
+@_njit
+def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dcl_a, dcm_a,
+         pilot_a, lc_a, dt, t_max, law_steps, screen, ev_a, ex_a, status_a, rec_a,
+         record_every, ep_a, es_a, xi_a, lat_a, st_a):
+    """
+    Fly row ``i`` of :func:`fly_batch` to its end (``resume``: from its forked state).
+
+    With ``K`` > 1 rows ``i+1 .. i+K-1`` are the same flight with other laws: their laws run
+    in lockstep on row ``i``'s samples while their law's state and output equal row ``i``'s
+    (the flights are then the same, bit for bit); at the first law step where one differs,
+    that row takes a copy of row ``i``'s flight at that point (forked, resumed later by
+    :func:`_fly_batch`); the rows never forked take row ``i``'s end.
+
+    """
+    n_ls = len(LAW_STATE)
+    n_lo = len(LAW_OUT)
+    work = np.empty(5 * N_XS + 15)
+    # borrowed views: no reference counting in the loop (ground_sim.model._jit.borrow)
+    wk = borrow(work)
+    k2, k3, k4 = wk[0:N_XS], wk[N_XS:2 * N_XS], wk[2 * N_XS:3 * N_XS]
+    tmp, before = wk[3 * N_XS:4 * N_XS], wk[4 * N_XS:5 * N_XS]
+    c = wk[5 * N_XS:5 * N_XS + 9].reshape((3, 3))
+    fm = wk[5 * N_XS + 9:5 * N_XS + 15]
+    xs, y, wr, u, P, G = borrow(xs_a[i]), borrow(y_a[i]), borrow(wr_a[i]), borrow(u_a[i]), \
+        borrow(P_a[i]), borrow(G_a[i])
+    khb, kval, atab, dcl, dcm = borrow(khb_a[i]), borrow(kval_a[i]), borrow(atab_a[i]), \
+        borrow(dcl_a[i]), borrow(dcm_a[i])
+    pilot, lc, ev, ex, rec = borrow(pilot_a[i]), borrow(lc_a[i]), borrow(ev_a[i]), \
+        borrow(ex_a[i]), borrow(rec_a[i])
+    ep, es, xi, lat, st = borrow(ep_a[i]), borrow(es_a[i]), borrow(xi_a[i]), borrow(lat_a[i]), \
+        borrow(st_a[i])
+    status = status_a[i]
+    k1 = st[ST_K1:ST_K1 + N_XS]
+    u_eval = st[ST_UE:ST_UE + N_U]
+    ls = st[ST_LS:ST_LS + n_ls]
+    lo = st[ST_LO:ST_LO + n_lo]
+    flags = st[ST_FLAGS:ST_FLAGS + 2]
+    lst = st[ST_LAT:ST_LAT + 4]
+    sc = st[ST_SC:ST_SC + 7]
+    env = ep[E_ON] != 0.0
     v_r, rate, target, full_aft, half_width = pilot[0], pilot[1], pilot[2], pilot[3], pilot[4]
+    delay = pilot[5]
     q_max = lc[C_QMAX]
-    rotating = False
-    k1_valid = False
-    protection = False
-    n = 0
-    n_rec = 0
+    if resume:
+        rotating, k1_valid, protection = sc[0] != 0.0, sc[1] != 0.0, sc[2] != 0.0
+        n, n_rec = int(sc[3]), int(sc[4])
+    else:
+        law_reset(ls)
+        for k in range(1, K):
+            law_reset(st_a[i + k, ST_LS:ST_LS + n_ls])
+        flags[:] = 0.0
+        lst[:] = 0.0
+        lst[0] = math.nan
+        if env:     # Environment.reset(sim): its first update, at the rest state
+            _env_update(0.0, xs, y, P, ep, es, xi)
+        rotating = False
+        k1_valid = False
+        protection = False
+        n = 0
+        n_rec = 0
+        sc[6] = math.nan
+    shared = K > 1
+    skip = resume
     reason = 0
     while True:
         t = 0.0 + n * dt
-        _detect(t, xs, y, v_r, half_width, screen, ev, ex, flags)
-        # the FBW stick pilot (FbwStickPilot.act)
-        if not rotating and y[_V_CAL] >= v_r:
-            rotating = True
-        stick = fbw_stick(xs[_THETA], rate, target, q_max, full_aft != 0.0) if rotating \
-            else 0.0
-        if n % law_steps == 0:
-            main_load = 0.5 * (y[_L_LEFT] + y[_L_RIGHT])
-            law_step(lc, ls, stick, xs[_Q], xs[_THETA], y[_W_NOSE] > _WOW,
-                     y[_W_LEFT] > _WOW or y[_W_RIGHT] > _WOW,
-                     0.5 * (y[_S_LEFT] + y[_S_RIGHT]), main_load, y[_H_GEAR], lo)
-            u[_DE] = lo[0]
-            if lo[5] != 0.0:
-                protection = True
+        if not skip:
+            _detect(t, xs, y, v_r, half_width, screen, ev, ex, flags)
+            # the FBW stick pilot (FbwStickPilot.act)
+            if math.isnan(sc[6]) and y[_V_CAL] >= v_r:
+                sc[6] = t
+            if not rotating and not math.isnan(sc[6]) and t >= sc[6] + delay:
+                rotating = True
+            stick = fbw_stick(xs[_THETA], rate, target, q_max, full_aft != 0.0) if rotating \
+                else 0.0
+            if lat[0] != 0.0:
+                _lateral(t, xs, u, lat, lst)
+            if n % law_steps == 0:
+                main_load = 0.5 * (y[_L_LEFT] + y[_L_RIGHT])
+                wow_n = y[_W_NOSE] > _WOW
+                wow_m = y[_W_LEFT] > _WOW or y[_W_RIGHT] > _WOW
+                stroke = 0.5 * (y[_S_LEFT] + y[_S_RIGHT])
+                law_step(lc, ls, stick, xs[_Q], xs[_THETA], wow_n, wow_m, stroke, main_load,
+                         y[_H_GEAR], lo)
+                if shared:
+                    shared = False
+                    sc[0] = 1.0 if rotating else 0.0
+                    sc[1] = 1.0 if k1_valid else 0.0
+                    sc[2] = 1.0 if protection else 0.0
+                    sc[3], sc[4] = float(n), float(n_rec)
+                    for k in range(1, K):
+                        j = i + k
+                        sk = st_a[j]
+                        if sk[ST_SC + 5] >= 0.0:
+                            continue            # forked earlier
+                        law_step(lc_a[j], sk[ST_LS:ST_LS + n_ls], stick, xs[_Q], xs[_THETA],
+                                 wow_n, wow_m, stroke, main_load, y[_H_GEAR],
+                                 sk[ST_LO:ST_LO + n_lo])
+                        if _same(sk[ST_LS:ST_LO + n_lo], st[ST_LS:ST_LO + n_lo]):
+                            shared = True       # still the same flight
+                            continue
+                        # fork: from here row j on its own, with its law's command
+                        _copy_row(i, j, n_rec, xs_a, y_a, wr_a, u_a, P_a, ev_a, ex_a, rec_a,
+                                  es_a, st_a)
+                        u_a[j, _DE] = sk[ST_LO]
+                        if sk[ST_LO + 5] != 0.0:
+                            sk[ST_SC + 2] = 1.0
+                        sk[ST_SC + 5] = float(n)
+                u[_DE] = lo[0]
+                if lo[5] != 0.0:
+                    protection = True
+        skip = False
+        if env and _env_update(t, xs, y, P, ep, es, xi):
+            k1_valid = False
         if record_every > 0 and n % record_every == 0 and n_rec < rec.shape[0]:
             rec[n_rec, 0] = t
             rec[n_rec, 1] = xs[_X_E]
@@ -330,19 +610,19 @@ def _fly_one(xs, y, wr, u, P, G, khb, kval, atab, dcl, dcm, pilot, lc, dt, t_max
                     same = False
                     break
         if not same:
-            model(xs, u, P, G, khb, kval, atab, dcl, dcm, k1, y, wr)
+            model_work(xs, u, P, G, khb, kval, atab, dcl, dcm, k1, y, wr, c, fm, True)
         if not rk4_advance(xs, u, dt, P, G, khb, kval, atab, dcl, dcm, k1, k2, k3, k4, tmp, y,
-                           wr):
+                           wr, c, fm):
             for j in range(N_XS):
                 xs[j] = before[j]
             for j in range(N_OUT):
                 y[j] = 0.0
             wr[:, :] = 0.0
-            model(xs, u, P, G, khb, kval, atab, dcl, dcm, k1, y, wr)
+            model_work(xs, u, P, G, khb, kval, atab, dcl, dcm, k1, y, wr, c, fm, True)
             k1_valid = False
             reason = 3
             break
-        model(xs, u, P, G, khb, kval, atab, dcl, dcm, k1, y, wr)
+        model_work(xs, u, P, G, khb, kval, atab, dcl, dcm, k1, y, wr, c, fm, True)
         for j in range(N_U):
             u_eval[j] = u[j]
         k1_valid = True
@@ -356,15 +636,26 @@ def _fly_one(xs, y, wr, u, P, G, khb, kval, atab, dcl, dcm, pilot, lc, dt, t_max
     status[1] = n
     status[2] = 1.0 if protection else 0.0
     status[3] = n_rec
+    for k in range(1, K):   # the variants never forked flew this very flight
+        if st_a[i + k, ST_SC + 5] < 0.0:
+            _copy_row(i, i + k, n_rec, xs_a, y_a, wr_a, u_a, P_a, ev_a, ex_a, rec_a, es_a,
+                      st_a)
+            status_a[i + k, :] = status[:]
 
 
 @numba.njit(cache=True, nogil=True, parallel=True)
-def _fly_batch(xs, y, wr, u, P, G, khb, kval, atab, dcl, dcm, pilot, lc, dt, t_max,
-               law_steps, screen, ev, ex, status, rec, record_every):
-    for i in numba.prange(xs.shape[0]):
-        _fly_one(xs[i], y[i], wr[i], u[i], P[i], G[i], khb[i], kval[i], atab[i], dcl[i],
-                 dcm[i], pilot[i], lc[i], dt, t_max, law_steps, screen, ev[i], ex[i],
-                 status[i], rec[i], record_every)
+def _fly_batch(first, size, xs, y, wr, u, P, G, khb, kval, atab, dcl, dcm, pilot, lc, dt,
+               t_max, law_steps, screen, ev, ex, status, rec, record_every, ep, es, xi, lat,
+               st):
+    for g in numba.prange(first.shape[0]):
+        i = first[g]
+        _run(i, size[g], False, xs, y, wr, u, P, G, khb, kval, atab, dcl, dcm, pilot, lc, dt,
+             t_max, law_steps, screen, ev, ex, status, rec, record_every, ep, es, xi, lat, st)
+        for k in range(1, size[g]):
+            if st[i + k, ST_SC + 5] >= 0.0:
+                _run(i + k, 1, True, xs, y, wr, u, P, G, khb, kval, atab, dcl, dcm, pilot, lc,
+                     dt, t_max, law_steps, screen, ev, ex, status, rec, record_every, ep, es,
+                     xi, lat, st)
 
 
 # ------------------------------------------------------------------------------ Python side
@@ -390,6 +681,12 @@ class BatchResult:
         Channels :data:`RECORD` every ``record_every`` steps (NaN past the end).
     wall_s : float
         Wall time of the compiled call [s].
+    flown_steps : int
+        Physics steps actually integrated (``steps.sum()`` less the steps that ``share``
+        groups flew once for several rows).
+    forked_at : ndarray, shape (N,)
+        The step where a shared row forked from its group's first row (NaN: the first row,
+        not shared, or never forked).
 
     """
 
@@ -410,15 +707,106 @@ class BatchResult:
 _BUILD_CACHE = {}
 
 
-def _start(aircraft, dt):
+def environment_problems(scenario):
+    """
+    What of a scenario's environment the batch engine cannot fly: ``(key path, why)`` pairs.
+
+    The batch engine flies the wind (mean, shear, turbulence, discrete gusts), the runway
+    condition, the airport and one engine cut at a calibrated airspeed (``trigger: {kind:
+    cas_kt}`` without delay); the other events (rejects, actuator and sensor faults, brake
+    failures, set inputs) need the harness (``engine: harness``).
+
+    """
+    w = scenario.wind
+    if len(w.gusts) > MAX_GUSTS:
+        yield 'scenario.wind.gusts', f'the batch engine flies at most {MAX_GUSTS} gusts'
+    cuts = 0
+    for i, ev in enumerate(scenario.events):
+        key = f'scenario.events[{i}]'
+        if ev.action.kind != 'engine_cut':
+            yield f'{key}.action.kind', (f'{ev.action.kind!r}: the batch engine flies engine '
+                                         'cuts only (engine: harness flies every event)')
+        elif ev.trigger.kind != 'cas_kt' or ev.trigger.delay_s != 0.0:
+            yield f'{key}.trigger', ('the batch engine cuts an engine at a calibrated airspeed '
+                                     '(kind cas_kt, no delay)')
+        else:
+            cuts += 1
+    if cuts > 1:
+        yield 'scenario.events', 'the batch engine flies one engine cut'
+
+
+def env_array(scenario, span):
+    """
+    A scenario's environment for the batch engine: (:data:`ENV` array, turbulence or None).
+
+    The numbers are those of :class:`ground_sim.flight.environment.Environment` (its air
+    directions, W20 and filters). ``span`` [m] the wing span (gust rates).
+
+    Raises
+    ------
+    ValueError
+        The scenario has what :func:`environment_problems` lists.
+
+    """
+    from ground_sim.flight.environment import Environment
+    problems = list(environment_problems(scenario))
+    if problems:
+        raise ValueError('; '.join(f'{k}: {m}' for k, m in problems))
+    env = Environment(scenario, span)
+    w = scenario.wind
+    ep = np.zeros(N_ENV)
+    ep[E_ON] = 1.0
+    ep[E_WIND] = w.speed_kt * KT
+    ep[E_SHEAR] = 1.0 if w.shear else 0.0
+    ep[E_Z0] = w.z0_ft * FT
+    ep[E_DIR:E_DIR + 3] = env.wind_direction
+    turb = env.turbulence_model
+    if turb is not None:
+        ep[E_TURB] = 1.0
+        ep[E_W20] = turb.w20
+        ep[E_SPAN] = turb.span
+        ep[E_TAU:E_TAU + 9] = turb.taus.ravel()
+        ep[E_WEIGHT:E_WEIGHT + 9] = turb.weights.ravel()
+    for ev in scenario.events:
+        ep[E_CUT] = 1.0
+        ep[E_CUT_CAS] = ev.trigger.value
+        ep[E_CUT_LEFT] = 1.0 if ev.action.engine == 'left' else 0.0
+        ep[E_CUT_LOSS] = ev.action.thrust_loss
+    ep[E_NGUST] = len(w.gusts)
+    for i, (g, d) in enumerate(zip(w.gusts, env.gust_directions)):
+        o = E_GUST + i * len(GUST)
+        ep[o:o + 5] = (g.start_s, g.length_m, g.amplitude_kt * KT,
+                       1.0 if g.shape == 'ramp' else 0.0, 1.0 if d is None else 0.0)
+        if d is not None:
+            ep[o + 5:o + 8] = d
+    return ep, turb
+
+
+def _runway(P, scenario):
+    """The scenario's runway into a packed P (:meth:`Simulator.set_runway`'s entries)."""
+    from ground_sim.model.layout import P_ANTISKID
+    from ground_sim.model.layout import P_DEPTH
+    from ground_sim.model.layout import P_SLOPE
+    from ground_sim.model.layout import P_SURFACE
+    from ground_sim.model.runway import ANTISKID
+    from ground_sim.model.runway import surface_index
+    rw = scenario.runway
+    P[P_SURFACE] = float(surface_index(rw.surface))
+    P[P_DEPTH] = float(rw.depth_mm * 1e-3)
+    P[P_SLOPE] = float(math.atan(rw.slope_pct / 100.0))
+    P[P_ANTISKID] = float(ANTISKID[rw.antiskid])
+
+
+def _start(aircraft, dt, options=None):
     """(xs, y, wr, args, u) of a rest simulator of ``aircraft`` (cached per object)."""
     from ground_sim.flight.harness import takeoff_command
     from ground_sim.flight.start import rest_simulator
-    key = (id(aircraft), dt)
+    options = options or {}
+    key = (id(aircraft), dt, tuple(sorted(options.items())))
     hit = _BUILD_CACHE.get(key)
     if hit is not None and hit[0] is aircraft:
         return hit[1]
-    sim = rest_simulator(aircraft, dt=dt)
+    sim = rest_simulator(aircraft, dt=dt, **options)
     sim.reset()
     built = (sim._xs.copy(), sim._y.copy(), sim._wr.copy(), sim.md.args,
              takeoff_command(sim.aircraft), sim.runway_half_width)
@@ -429,7 +817,8 @@ def _start(aircraft, dt):
 
 
 def fly_batch(aircraft, rotation_rate, target_pitch, law_config, vr=None, full_aft=False,
-              dt=1e-3, t_max=90.0, record_every=0, threads=None):
+              dt=1e-3, t_max=90.0, record_every=0, threads=None, environment=None,
+              lateral=None, share=None, rotation_delay=0.0):
     """
     Fly N offline FBW takeoffs at once (:func:`run_takeoff` with ``law=`` for each).
 
@@ -453,6 +842,23 @@ def fly_batch(aircraft, rotation_rate, target_pitch, law_config, vr=None, full_a
         Record :data:`RECORD` every this many steps (0: none).
     threads : int, optional
         numba threads for the call (default: numba's).
+    environment : Scenario or sequence of N (None entries: calm), optional
+        Fly each row in its scenario's environment, as :func:`run_takeoff` with
+        ``environment=Environment(scenario, span)`` and the simulator packed with the
+        scenario's airport (:func:`ground_sim.flight.environment.pack_options`): its runway,
+        wind, shear, turbulence, gusts and engine cut (:func:`environment_problems` lists
+        what it cannot fly). The aircraft stays the ``aircraft`` argument.
+    lateral : LateralGains or sequence of N (None entries: none), optional
+        The pilot's wheel and pedals (:class:`ground_sim.flight.harness.FbwStickPilot`
+        ``lateral``).
+    rotation_delay : float or array_like (N,)
+        The rotation starts this long after V_R [s].
+    share : sequence of int, optional
+        Group sizes (summing to N) of consecutive rows that are the same flight with other
+        laws (a campaign run's law variants: the same aircraft, technique, environment and
+        full-stick rate): each group flies once while all its laws agree, bit for bit, and
+        forks where they first differ (the rows equal flying each alone; ValueError when
+        the rows of a group differ in anything but the law).
 
     Returns
     -------
@@ -464,7 +870,9 @@ def fly_batch(aircraft, rotation_rate, target_pitch, law_config, vr=None, full_a
     from ground_sim.flight.events import SCREEN_HEIGHT
     from ground_sim.linear.cases import rotation_speed
     n = None
-    for v in (aircraft, rotation_rate, target_pitch, law_config, vr, full_aft):
+    from ground_sim.flight.environment import pack_options
+    for v in (aircraft, rotation_rate, target_pitch, law_config, vr, full_aft, environment,
+              lateral, rotation_delay):
         if isinstance(v, (list, tuple, np.ndarray)):
             n = len(v) if n is None else n
             if len(v) != n:
@@ -477,8 +885,9 @@ def fly_batch(aircraft, rotation_rate, target_pitch, law_config, vr=None, full_a
         return list(v) if isinstance(v, (list, tuple, np.ndarray)) else [v] * n
     acs, rates, targets, laws = each(aircraft), each(rotation_rate), each(target_pitch), \
         each(law_config)
-    vrs, fulls = each(vr), each(full_aft)
-    starts = [_start(a, dt) for a in acs]
+    vrs, fulls, scs, lats = each(vr), each(full_aft), each(environment), each(lateral)
+    delays = each(rotation_delay)
+    starts = [_start(a, dt, None if sc is None else pack_options(sc)) for a, sc in zip(acs, scs)]
     xs = np.array([s[0] for s in starts])
     y = np.array([s[1] for s in starts])
     wr = np.array([s[2] for s in starts])
@@ -491,7 +900,7 @@ def fly_batch(aircraft, rotation_rate, target_pitch, law_config, vr=None, full_a
     u = np.array([s[4] for s in starts])
     geo = {}
     lc = np.empty((n, len(LAW_CONFIG)))
-    pilot = np.empty((n, 5))
+    pilot = np.empty((n, 6))
     for i in range(n):
         g = geo.get(id(acs[i]))
         if g is None:
@@ -499,7 +908,7 @@ def fly_batch(aircraft, rotation_rate, target_pitch, law_config, vr=None, full_a
         lc[i] = law_config_array(laws[i], g)
         v_r = rotation_speed(acs[i]) if vrs[i] is None else float(vrs[i])
         pilot[i] = (v_r, float(rates[i]), float(targets[i]), float(bool(fulls[i])),
-                    starts[i][5])
+                    starts[i][5], float(delays[i]))
     rates_hz = {float(c.rate_hz) for c in laws}
     if len(rates_hz) != 1:
         raise ValueError(f'fly_batch: one law rate for the batch, got {sorted(rates_hz)} Hz')
@@ -512,17 +921,62 @@ def fly_batch(aircraft, rotation_rate, target_pitch, law_config, vr=None, full_a
     status = np.zeros((n, 4))
     rows = int(t_max / dt) // record_every + 2 if record_every > 0 else 1
     rec = np.full((n, rows, len(RECORD)), math.nan)
+    lat = np.zeros((n, len(LATERAL)))
+    for i, g in enumerate(lats):
+        if g is not None and g.enabled:
+            act = acs[i].actuators
+            lat[i] = (1.0,) + lateral_gains(g) + tuple(act.aileron_limits) \
+                + tuple(act.rudder_limits)
+    ep = np.zeros((n, N_ENV))
+    es = np.zeros((n, N_ENV_STATE))
+    es[:, ES_TLAST] = math.nan
+    es[:, ES_GUST:ES_GUST + MAX_GUSTS] = math.nan
+    turbs = [None] * n
+    for i, sc in enumerate(scs):
+        if sc is not None:
+            ep[i], turbs[i] = env_array(sc, acs[i].geometry.b)
+            _runway(args[0][i], sc)
+    # the turbulence noise of each row, drawn as its Turbulence draws it (4 per update)
+    n_noise = int(t_max / dt) + 3 if any(t is not None for t in turbs) else 1
+    xi = np.zeros((n, n_noise, 4))
+    for i, turb in enumerate(turbs):
+        if turb is not None:
+            turb.reset()
+            xi[i] = turb.rng.standard_normal((n_noise, 4))
+    sizes = np.ones(n, dtype=np.int64) if share is None else np.asarray(share, dtype=np.int64)
+    if sizes.ndim != 1 or np.any(sizes < 1) or int(sizes.sum()) != n:
+        raise ValueError(f'fly_batch: share must be group sizes >= 1 summing to {n}')
+    first = np.concatenate(([0], np.cumsum(sizes)[:-1])).astype(np.int64)
+    for i, k in zip(first, sizes):
+        for j in range(i + 1, i + k):
+            differ = [name for name, a in (('state', xs), ('aircraft', args[0]),
+                                           ('gear', args[1]), ('pilot', pilot), ('command', u),
+                                           ('environment', ep), ('lateral pilot', lat),
+                                           ('turbulence', xi))
+                      if not np.array_equal(a[i], a[j])]
+            if lc[i, C_QMAX] != lc[j, C_QMAX]:
+                differ.append('law q_max (the stick scale)')
+            if differ:
+                raise ValueError(f'fly_batch: rows {i} and {j} share a group but differ in '
+                                 f'{", ".join(differ)}')
+    st = np.zeros((n, N_ST))
+    st[:, ST_SC + 5] = -1.0
     old = numba.get_num_threads()
     if threads is not None:
         numba.set_num_threads(int(threads))
     try:
         t0 = time.perf_counter()
-        _fly_batch(xs, y, wr, u, *args, pilot, lc, float(dt), float(t_max), int(law_steps),
-                   float(SCREEN_HEIGHT), ev, ex, status, rec, int(record_every))
+        _fly_batch(first, sizes, xs, y, wr, u, *args, pilot, lc, float(dt), float(t_max),
+                   int(law_steps), float(SCREEN_HEIGHT), ev, ex, status, rec,
+                   int(record_every), ep, es, xi, lat, st)
         wall = time.perf_counter() - t0
     finally:
         numba.set_num_threads(old)
+    steps = status[:, 1].astype(np.int64)
+    forked = st[:, ST_SC + 5]
+    late = forked >= 0.0
+    flown = int(steps[first].sum() + np.sum(steps[late] - forked[late]))
     return BatchResult(events=ev, extremes=ex, reason=[REASONS[int(r)] for r in status[:, 0]],
-                       steps=status[:, 1].astype(np.int64),
-                       protection_was_active=status[:, 2] != 0.0, xs=xs, y=y,
-                       record=rec, wall_s=wall, n=n, dt=dt)
+                       steps=steps, protection_was_active=status[:, 2] != 0.0, xs=xs, y=y,
+                       record=rec, wall_s=wall, n=n, dt=dt, flown_steps=flown,
+                       forked_at=np.where(forked >= 0.0, forked, np.nan))

@@ -68,8 +68,11 @@ def summarize(camp, table, info=None):
     -------
     dict
         ``runs``, ``p_tail_strike``, ``ci95``, ``variants`` (name -> figures),
-        ``aircraft_steps_per_s`` (the steps flown by this call over its wall time; None
-        when every chunk was resumed), ``wall_s``, ``sensitivity``, ``liftoff_pitch``...
+        ``aircraft_steps_per_s`` (the steps integrated by this call over its wall time;
+        None when every chunk was resumed), ``takeoff_steps_per_s`` (the takeoffs' steps,
+        counting once for each variant the steps its run's variants flew together: batch
+        engine ``share``), ``aircraft_steps`` and ``aircraft_steps_flown`` (all chunks),
+        ``wall_s``, ``sensitivity``, ``liftoff_pitch``...
 
     """
     info = info or {}
@@ -115,7 +118,10 @@ def summarize(camp, table, info=None):
            'seed': int(camp.seed), 'reference_variant': ref,
            'p_tail_strike': variants[ref]['p_tail_strike'], 'ci95': variants[ref]['ci95'],
            'variants': variants, 'aircraft_steps': steps,
-           'aircraft_steps_per_s': flown / wall if wall and flown else None, 'wall_s': wall,
+           'aircraft_steps_flown': int(np.sum(c['flown_steps'])) if 'flown_steps' in c
+           else steps,
+           'aircraft_steps_per_s': flown / wall if wall and flown else None,
+           'takeoff_steps_per_s': steps / wall if wall and flown else None, 'wall_s': wall,
            'engine': camp.engine, 'dt_s': 1e-3}
     out.update({k: v for k, v in info.items() if k not in out})
     return out

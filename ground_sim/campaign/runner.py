@@ -36,7 +36,7 @@ from ground_sim.campaign.spec import run_scenario_of
 OUTCOMES = ('tail_strike', 'min_tail_clearance_m', 'max_pitch_deg', 'liftoff_pitch_deg',
             'protection_was_active', 'completed', 'runway_exit', 'v_r_t_s', 'liftoff_t_s',
             'liftoff_x_m', 'liftoff_v_cal_kt', 'screen_35ft_x_m', 'stop_x_m',
-            'max_lateral_deviation_m', 'end_reason', 't_end_s', 'steps')
+            'max_lateral_deviation_m', 'end_reason', 't_end_s', 'steps', 'flown_steps')
 CHUNK_PATTERN = 'chunk_{:06d}.parquet'
 DT = 1e-3      # [s] physics step of the campaign flights
 
@@ -80,13 +80,23 @@ def outcome_row(result, dt=DT):
             'max_lateral_deviation_m': _num(s.get('max_lateral_deviation_m')),
             'end_reason': str(result.reason),
             't_end_s': t_end,
-            'steps': int(round(t_end / dt))}
+            'steps': int(round(t_end / dt)), 'flown_steps': int(round(t_end / dt))}
 
 
 def fly_run(camp, index, variant, dt=DT):
-    """Fly run ``index`` with ``variant`` through the harness; return its ScenarioResult."""
+    """
+    Fly run ``index`` with ``variant`` through the one harness, as the campaign's engine does.
+
+    Engine ``harness``: :func:`ground_sim.flight.scenario_run.run_scenario` (a
+    ScenarioResult); engine ``batch``: :func:`fly_takeoff`, the flight a batch row equals
+    (a TakeoffResult). Both have ``summary`` and ``history``.
+
+    """
+    sc = run_scenario_of(camp, sample_inputs(camp, index), variant)
+    if camp.engine == 'batch':
+        return fly_takeoff(sc, dt)
     from ground_sim.flight.scenario_run import run_scenario
-    return run_scenario(run_scenario_of(camp, sample_inputs(camp, index), variant), dt=dt)
+    return run_scenario(sc, dt=dt)
 
 
 def run_chunk(camp, start, stop, dt=DT):
@@ -125,7 +135,9 @@ def takeoff_parameters(sc, dt=DT):
     dict
         ``aircraft`` (the scenario's, with its overrides), ``rotation_rate`` [rad/s],
         ``target_pitch`` [rad], ``vr`` [m/s] (the profile's V_R plus the offset),
-        ``law_config`` (the scenario's gains and switches), ``full_aft``, ``t_max`` [s].
+        ``law_config`` (the scenario's gains and switches), ``full_aft``, ``t_max`` [s],
+        ``lateral`` (the profile's lateral pilot gains), ``scenario`` (its environment) and
+        ``rotation_delay`` [s].
 
     """
     from dataclasses import replace
@@ -143,19 +155,32 @@ def takeoff_parameters(sc, dt=DT):
     vr = profile_rotation_speed(prof, ac) + sc.pilot.rotation_speed_offset_kt * KT
     return {'aircraft': ac, 'rotation_rate': prof.rotate.rate_deg_s * DEG,
             'target_pitch': prof.rotate.target_pitch_deg * DEG, 'vr': vr, 'law_config': law,
-            'full_aft': bool(prof.rotate.full_aft), 't_max': float(sc.duration_s)}
+            'full_aft': bool(prof.rotate.full_aft), 't_max': float(sc.duration_s),
+            'lateral': prof.lateral, 'scenario': sc,
+            'rotation_delay': float(prof.rotate.delay_s)}
 
 
 def fly_takeoff(sc, dt=DT):
-    """A run's takeoff through the one harness (:func:`run_takeoff` with the pitch law)."""
+    """
+    A run's takeoff through the one harness: :func:`run_takeoff` with the pitch law, the
+    lateral pilot and the scenario's :class:`Environment` on a simulator packed for its
+    airport (what a batch row equals).
+
+    """
     from ground_sim.fcs.control_laws import PitchLaw
     from ground_sim.fcs.control_laws import TailGeometry
+    from ground_sim.flight.environment import Environment
+    from ground_sim.flight.environment import pack_options
     from ground_sim.flight.harness import run_takeoff
+    from ground_sim.flight.start import rest_simulator
     p = takeoff_parameters(sc, dt)
     ac = p['aircraft']
     return run_takeoff(ac, rotation_rate=p['rotation_rate'], target_pitch=p['target_pitch'],
                        vr=p['vr'], dt=dt, t_max=p['t_max'], full_aft=p['full_aft'],
-                       law=PitchLaw(p['law_config'], TailGeometry.from_aircraft(ac)))
+                       law=PitchLaw(p['law_config'], TailGeometry.from_aircraft(ac)),
+                       sim=rest_simulator(ac, dt=dt, **pack_options(sc)),
+                       environment=Environment(sc, ac.geometry.b), lateral=p['lateral'],
+                       rotation_delay=p['rotation_delay'])
 
 
 def batch_rows(camp, start, stop, dt=DT):
@@ -178,10 +203,17 @@ def batch_rows(camp, start, stop, dt=DT):
                                                           dt)))
     ps = [j[3] for j in jobs]
     t_max = {p['t_max'] for p in ps}
+    # a run's variants are one flight until their laws first differ (fly_batch share=)
+    k_var = len(camp.all_variants)
+    q_max = {p['law_config'].q_max for p in ps}
+    share = [k_var] * (stop - start) if k_var > 1 and len(q_max) == 1 else None
     b = fly_batch([p['aircraft'] for p in ps], [p['rotation_rate'] for p in ps],
                   [p['target_pitch'] for p in ps], [p['law_config'] for p in ps],
                   vr=[p['vr'] for p in ps], full_aft=[p['full_aft'] for p in ps], dt=dt,
-                  t_max=t_max.pop(), threads=1)
+                  t_max=t_max.pop(), threads=1, environment=[p['scenario'] for p in ps],
+                  lateral=[p['lateral'] for p in ps], share=share,
+                  rotation_delay=[p['rotation_delay'] for p in ps])
+    first = set(range(0, len(ps), k_var if share else 1))
     k = {n: i for i, n in enumerate(EVENTS)}
     rows = []
     for r, (i, v, inputs, _) in enumerate(jobs):
@@ -205,7 +237,9 @@ def batch_rows(camp, start, stop, dt=DT):
             'screen_35ft_x_m': float(ev[k['screen_35ft'], 1]),
             'stop_x_m': float(ev[k['stop'], 1]), 'max_lateral_deviation_m': float(ex[2]),
             'end_reason': 'done' if b.reason[r] == 'screen_35ft' else b.reason[r],
-            't_end_s': float(t_end), 'steps': int(b.steps[r])})
+            't_end_s': float(t_end), 'steps': int(b.steps[r]),
+            'flown_steps': int(b.steps[r]) if r in first else
+            (0 if math.isnan(b.forked_at[r]) else int(b.steps[r] - b.forked_at[r]))})
         rows.append(row)
     return rows
 
@@ -376,7 +410,7 @@ def run_campaign(camp, out_dir, workers=None, scheduler=None, resume=False, clie
             for f in as_completed(list(futs)):
                 k, s, e = futs[f]
                 table = f.result()
-                info['aircraft_steps_run'] += int(sum(table.column('steps').to_pylist()))
+                info['aircraft_steps_run'] += int(sum(table.column('flown_steps').to_pylist()))
                 _write_table(table, os.path.join(chunk_dir, CHUNK_PATTERN.format(k)))
                 if bar is not None:
                     bar.update(e - s)

@@ -23,9 +23,11 @@ marginal's inverse CDF, so the marginals stay exactly as written.
 Common random numbers and reproducibility
 -----------------------------------------
 Run ``i`` draws all its numbers from ``numpy.random.SeedSequence(seed, spawn_key=(i,))``, a
-fixed vector of :data:`SLOTS` standard normals (whether used or not) and then one turbulence
-seed: the inputs depend on the seed and the run index only, never on the chunking or the
-worker count, and every law variant flies the same inputs (a paired comparison).
+fixed vector of :data:`SLOTS` standard normals (whether used or not), one turbulence seed,
+then the :data:`EXTRA_SLOTS` normals (inputs added later, so that the earlier draws of a
+campaign stay what they were): the inputs depend on the seed and the run index only, never on
+the chunking or the worker count, and every law variant flies the same inputs (a paired
+comparison).
 
 Default rotation technique
 --------------------------
@@ -74,13 +76,16 @@ TRIM_CARD_CGS = 6           # CG points of the batch engine's trim card
 INPUTS = ('mass_kg', 'cg_mac_pct', 'thrust_rating', 'rotation_speed_offset_kt',
           'rotation_rate_deg_s', 'target_pitch_deg', 'reaction_delay_s', 'wind_speed_kt',
           'wind_from_deg', 'turbulence_w20_kt', 'gust_amplitude_kt', 'gust_start_s',
-          'engine_failure_cas_kt')
+          'engine_failure_cas_kt', 'rotation_delay_s')
 #: the technique inputs (drawn from the chosen technique's distributions)
-TECHNIQUE_INPUTS = ('rotation_speed_offset_kt', 'rotation_rate_deg_s', 'target_pitch_deg')
-#: inputs the batch engine supports (the others need the scenario environment)
-BATCH_INPUTS = ('mass_kg', 'cg_mac_pct', 'thrust_rating') + TECHNIQUE_INPUTS
+TECHNIQUE_INPUTS = ('rotation_speed_offset_kt', 'rotation_rate_deg_s', 'target_pitch_deg',
+                    'rotation_delay_s')
+#: slots drawn after the turbulence seed (inputs added later: the draws before them stay)
+EXTRA_SLOTS = ('rotation_delay_s',)
 #: standard-normal slots of a run: the inputs, then the technique, runway and failure picks
-SLOTS = INPUTS + ('technique_pick', 'runway_pick', 'failure_pick')
+SLOTS = tuple(n for n in INPUTS if n not in EXTRA_SLOTS) + ('technique_pick', 'runway_pick',
+                                                            'failure_pick')
+_SLOT = {n: i for i, n in enumerate(SLOTS + EXTRA_SLOTS)}
 MASS_MIN = 55000.0          # [kg] lowest take-off mass of the envelope
 CG_RANGE = (12.0, 33.0)     # [% MAC] forward and aft CG limits of the envelope
 
@@ -178,6 +183,8 @@ class Technique(_Checked):
     rotation_speed_offset_kt: typing.Optional[Distribution] = _dist('rotation at V_R plus [kt]')
     rotation_rate_deg_s: typing.Optional[Distribution] = _dist('rotation rate [deg/s]')
     target_pitch_deg: typing.Optional[Distribution] = _dist('rotation target [deg]')
+    rotation_delay_s: typing.Optional[Distribution] = _dist('rotation starts this long after '
+                                                            'V_R [s]')
 
 
 def default_techniques():
@@ -256,8 +263,10 @@ class Campaign(_Checked):
     seed: int = spec(0, '', 0, 2 ** 63 - 1, doc='campaign seed')
     chunk_runs: int = spec(50, '', 1, 10 ** 6, doc='runs per chunk (unit of work and resume)')
     engine: str = spec('harness', choices=ENGINES, doc='harness: each run the whole scenario '
-                       'through the one harness; batch: the compiled batch engine (offline '
-                       'takeoff, calm dry runway, no events)')
+                       '(its pilot profile) through the one harness; batch: the compiled '
+                       'batch engine (the offline FBW takeoff from brake release to 35 ft '
+                       'with the lateral pilot, in the run\'s wind, runway, airport and '
+                       'engine cut)')
     worst_k: int = spec(3, '', 0, 100, doc='worst runs re-flown and written as MCAP')
     inputs: Inputs = spec(doc='input distributions', factory=Inputs)
     techniques: tuple = spec((), item=Technique, doc="rotation techniques (default: the "
@@ -417,26 +426,10 @@ def load_campaign(path, runs=None):
 
 def batch_problems(camp, base):
     """Why the batch engine cannot fly this campaign: ``(key path, message)`` pairs."""
+    from ground_sim.campaign.batch import environment_problems
     from ground_sim.pilots.profile import load_profile
-    why = 'the batch engine flies calm air, a dry runway at sea level, no events'
-    for name in INPUTS:
-        if name not in BATCH_INPUTS and name not in TECHNIQUE_INPUTS and \
-                getattr(camp.inputs, name) is not None:
-            yield f'campaign.inputs.{name}', f'not with engine batch ({why})'
-    if camp.inputs.engine_failure_probability > 0.0:
-        yield 'campaign.inputs.engine_failure_probability', f'not with engine batch ({why})'
-    if camp.runway:
-        yield 'campaign.runway', f'not with engine batch ({why})'
-    w = base.wind
-    if w.speed_kt != 0.0 or w.turbulence is not None or w.gusts:
-        yield 'campaign.scenario', f'its wind: not with engine batch ({why})'
-    if base.events:
-        yield 'campaign.scenario', f'its events: not with engine batch ({why})'
-    if base.runway.surface != 'dry' or base.runway.slope_pct != 0.0:
-        yield 'campaign.scenario', f'its runway: not with engine batch ({why})'
-    ap = base.airport
-    if ap.elevation_ft != 0.0 or ap.isa_deviation_c != 0.0 or ap.qnh_hpa != 1013.25:
-        yield 'campaign.scenario', f'its airport: not with engine batch ({why})'
+    for key, why in environment_problems(base):
+        yield 'campaign.scenario', f'{key}: {why}'
     if load_profile(base.pilot.profile).control != 'fbw':
         yield 'campaign.scenario', 'its pilot profile: the batch engine flies a FBW profile'
 
@@ -487,13 +480,15 @@ def run_normals(seed, index):
 
     Returns
     -------
-    z : ndarray, shape (len(SLOTS),)
+    z : ndarray, shape (len(SLOTS) + len(EXTRA_SLOTS),)
+        The :data:`SLOTS`, then the :data:`EXTRA_SLOTS` drawn after the seed.
     turbulence_seed : int
 
     """
     rng = np.random.default_rng(np.random.SeedSequence(int(seed), spawn_key=(int(index),)))
     z = rng.standard_normal(len(SLOTS))
-    return z, int(rng.integers(0, 2 ** 62))
+    turb = int(rng.integers(0, 2 ** 62))
+    return np.concatenate((z, rng.standard_normal(len(EXTRA_SLOTS)))), turb
 
 
 def sample_inputs(camp, index):
@@ -510,7 +505,7 @@ def sample_inputs(camp, index):
     """
     from scipy.special import ndtr
     z, turb_seed = run_normals(camp.seed, index)
-    slot = {n: i for i, n in enumerate(SLOTS)}
+    slot = _SLOT
     for c in camp.correlations:
         za = z[slot[c.a]]
         z[slot[c.b]] = c.rho * za + math.sqrt(1.0 - c.rho ** 2) * z[slot[c.b]]
@@ -565,7 +560,8 @@ def run_scenario_of(camp, inputs, variant):
         pilot = _set(sc.pilot, rotation_speed_offset_kt=g('rotation_speed_offset_kt'),
                      rotation_rate_deg_s=g('rotation_rate_deg_s'),
                      target_pitch_deg=g('target_pitch_deg'),
-                     reaction_delay_s=g('reaction_delay_s'))
+                     reaction_delay_s=g('reaction_delay_s'),
+                     rotation_delay_s=g('rotation_delay_s'))
         wind = _set(sc.wind, speed_kt=g('wind_speed_kt'), from_deg=g('wind_from_deg'))
         if not math.isnan(g('turbulence_w20_kt')):
             wind = replace(wind, turbulence=Turbulence('dryden', w20_kt=g('turbulence_w20_kt'),

@@ -152,6 +152,12 @@ class Environment:
         The air velocity set at the last update, runway NED [m/s].
     gust_rates : ndarray (3,)
         (p_g, q_g, r_g) set at the last update [rad/s].
+    wind_direction : ndarray (3,)
+        Unit vector [-] of the mean wind's motion in the runway frame.
+    gust_directions : list
+        Per gust its unit vector [-] (None: vertical).
+    turbulence_model : ground_sim.model.wind.Turbulence or None
+        The turbulence filters and noise (None: no turbulence).
 
     """
 
@@ -159,15 +165,15 @@ class Environment:
         self.scenario = scenario
         self.span = float(span)
         w = scenario.wind
-        self._wind_dir = self._air_direction(w.from_deg)
+        self.wind_direction = self._air_direction(w.from_deg)
         # each gust's direction, fixed by the file (None: vertical)
-        self._gust_dirs = [None if g.vertical else self._air_direction(
+        self.gust_directions = [None if g.vertical else self._air_direction(
             w.from_deg if g.from_deg is None else g.from_deg) for g in w.gusts]
-        self._turb = None
+        self.turbulence_model = None
         t = w.turbulence
         if t is not None and (t.w20_kt is not None or t.intensity != 'none'):
             w20 = t.w20_kt * KT if t.w20_kt is not None else INTENSITY_W20[t.intensity]
-            self._turb = Turbulence(t.model, w20, span, seed=t.seed)
+            self.turbulence_model = Turbulence(t.model, w20, span, seed=t.seed)
         self.reset()
 
     def _air_direction(self, from_deg):
@@ -188,8 +194,8 @@ class Environment:
         self.wind = np.zeros(3)
         self.gust_rates = np.zeros(3)
         self.turbulence = np.zeros(6)
-        if self._turb is not None:
-            self._turb.reset()
+        if self.turbulence_model is not None:
+            self.turbulence_model.reset()
         if sim is not None:
             rw = self.scenario.runway
             sim.set_runway(rw.surface, rw.depth_mm * 1e-3, math.atan(rw.slope_pct / 100.0),
@@ -263,14 +269,14 @@ class Environment:
         speed = w.speed_kt * KT
         if w.shear:
             speed = log_shear(h, speed, w.z0_ft * FT)
-        wind = self._wind_dir * speed
+        wind = self.wind_direction * speed
         psi = x[X.PSI]
         cps, sps = math.cos(psi), math.sin(psi)
         ds = max(y[Y.V_TRUE], 0.0) * dt
         self._air_distance += ds
         rates = np.zeros(3)
-        if self._turb is not None:
-            g = self._turb.step(ds, h)
+        if self.turbulence_model is not None:
+            g = self.turbulence_model.step(ds, h)
             self.turbulence = g.copy()
             wind = wind + np.array([g[0] * cps - g[1] * sps, g[0] * sps + g[1] * cps, g[2]])
             rates = g[3:6].copy()
@@ -281,7 +287,7 @@ class Environment:
                 continue
             v = one_minus_cosine(self._air_distance - self._gust_start[i],
                                  gust.amplitude_kt * KT, gust.length_m, gust.shape)
-            d = self._gust_dirs[i]
+            d = self.gust_directions[i]
             wind = wind + (np.array([0.0, 0.0, v]) if d is None else v * d)
         self.wind = wind
         self.gust_rates = rates

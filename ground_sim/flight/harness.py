@@ -39,7 +39,10 @@ from ground_sim.flight.events import EventDetector
 from ground_sim.flight.events import flight_summary
 from ground_sim.flight.events import SCREEN_HEIGHT
 from ground_sim.pilots.mapping import pilot_command
+from ground_sim.pilots.mapping import surface_deflection
 from ground_sim.pilots.scripted import fbw_stick
+from ground_sim.pilots.scripted import lateral_demand
+from ground_sim.pilots.scripted import lateral_gains
 from ground_sim.pilots.scripted import PitchPilot
 from ground_sim.pilots.scripted import profile_rotation_speed
 from ground_sim.pilots.scripted import sample_from_named
@@ -162,6 +165,8 @@ class _RotationPilot:
     done = False
     channels = ()
 
+    delay = 0.0          # [s] the rotation starts this long after V_R
+
     def __init__(self, v_r, rotation_rate, target_pitch):
         self.v_r = float(v_r)
         self.rotation_rate = float(rotation_rate)
@@ -170,6 +175,7 @@ class _RotationPilot:
 
     def reset(self):
         """Back to the brake release: no rotation yet."""
+        self.t_vr = None
         self.t_rot = None
         self.theta0 = 0.0
         self.theta_ref = 0.0
@@ -179,7 +185,9 @@ class _RotationPilot:
         return FixedCommand(takeoff_command(sim.aircraft))
 
     def _reference(self, t, x, y):
-        if self.t_rot is None and y[Y.V_CAL] >= self.v_r:   # V_R is a calibrated airspeed
+        if self.t_vr is None and y[Y.V_CAL] >= self.v_r:    # V_R is a calibrated airspeed
+            self.t_vr = t
+        if self.t_rot is None and self.t_vr is not None and t >= self.t_vr + self.delay:
             self.t_rot = t
             self.theta0 = x[X.THETA]
         theta_ref = q_ref = 0.0
@@ -241,15 +249,36 @@ class FbwStickPilot(_RotationPilot):
         Attitude where the pilot eases off [rad].
     full_aft : bool
         Full aft stick from V_R (abusive rotation).
+    lateral : ground_sim.pilots.profile.LateralGains, optional
+        Also fly wheel and pedals (:func:`ground_sim.pilots.scripted.lateral_demand`, a
+        profile's lateral pilot) onto the aileron and rudder of ``aircraft``; none when None
+        or not ``enabled``.
+    aircraft : Aircraft
+        Its surface limits (with ``lateral``).
+    delay : float
+        The rotation starts this long after V_R [s].
 
     """
 
-    def __init__(self, v_r, rotation_rate, target_pitch, full_aft=False):
+    def __init__(self, v_r, rotation_rate, target_pitch, full_aft=False, lateral=None,
+                 aircraft=None, delay=0.0):
         self.full_aft = bool(full_aft)
+        self.delay = float(delay)
+        self.lateral = None
+        if lateral is not None and lateral.enabled:
+            act = aircraft.actuators
+            self.lateral = (lateral_gains(lateral), act.aileron_limits, act.rudder_limits)
         super().__init__(v_r, rotation_rate, target_pitch)
 
+    def reset(self):
+        """Back to the brake release; the lateral pilot forgets its rates and trim."""
+        super().reset()
+        self._prev = None
+        self._vy = 0.0
+        self._trim = 0.0
+
     def act(self, loop, t, x, y):
-        """Move the stick of the law's loop (neutral before V_R)."""
+        """Move the stick of the law's loop (neutral before V_R), and wheel and pedals."""
         if loop.law is None:
             raise ValueError('FbwStickPilot needs a pitch law (ClosedLoop(law=...))')
         self._reference(t, x, y)
@@ -258,6 +287,18 @@ class FbwStickPilot(_RotationPilot):
             x[X.THETA], self.rotation_rate, self.target_pitch, fbw.law.config.q_max,
             self.full_aft)
         fbw.set_stick(stick, 0.0)
+        if self.lateral is not None:
+            gains, (a_lo, a_hi), (r_lo, r_hi) = self.lateral
+            dt = 0.0
+            if self._prev is not None and t > self._prev[0]:
+                dt = t - self._prev[0]
+                self._vy = (x[X.Y_E] - self._prev[1]) / dt
+            self._prev = (t, x[X.Y_E])
+            roll, yaw, self._trim = lateral_demand(x[X.Y_E], self._vy, x[X.PSI], x[X.R],
+                                                   x[X.PHI], x[X.P], self._trim, dt, *gains)
+            u = loop.commander.u    # the FixedCommand of command(): the direct-law mapping
+            u[U.DELTA_A] = surface_deflection(roll, a_hi, a_lo)
+            u[U.DELTA_R] = surface_deflection(yaw, r_lo, r_hi)
 
 
 #: extra channels of a profile flight (name -> unit)
@@ -636,7 +677,7 @@ class TakeoffResult:
 
 def run_takeoff(aircraft=None, rotation_rate=2.5 * DEG, target_pitch=8.0 * DEG, vr=None,
                 dt=1e-3, t_max=90.0, record_every=10, pilot=PitchPilot(), sim=None, law=None,
-                full_aft=False, environment=None):
+                full_aft=False, environment=None, lateral=None, rotation_delay=0.0):
     """
     Fly the scripted takeoff and return a :class:`TakeoffResult`.
 
@@ -673,6 +714,10 @@ def run_takeoff(aircraft=None, rotation_rate=2.5 * DEG, target_pitch=8.0 * DEG, 
         With ``law``: hold full aft stick from V_R (abusive rotation).
     environment : callable, optional
         See :class:`ClosedLoop`.
+    lateral : ground_sim.pilots.profile.LateralGains, optional
+        With ``law``: the pilot also keeps the centre line (:class:`FbwStickPilot`).
+    rotation_delay : float
+        With ``law``: the rotation starts this long after V_R [s].
 
     """
     from ground_sim.flight.start import rest_simulator
@@ -684,7 +729,8 @@ def run_takeoff(aircraft=None, rotation_rate=2.5 * DEG, target_pitch=8.0 * DEG, 
         flyer = DirectLawPilot(vr, rotation_rate, target_pitch, pilot)
         law_loop = None
     else:
-        flyer = FbwStickPilot(vr, rotation_rate, target_pitch, full_aft)
+        flyer = FbwStickPilot(vr, rotation_rate, target_pitch, full_aft, lateral,
+                              sim.aircraft, rotation_delay)
         law_loop = PitchLawLoop(law)
     loop = ClosedLoop(sim, flyer, law=law_loop, environment=environment, v_r=vr,
                       tick_steps=1, record_every=record_every, stop_on=('screen_35ft',),

@@ -182,6 +182,9 @@ class Pilot(_Checked):
                                                        doc='rotation rate (default: profile)')
     target_pitch_deg: typing.Optional[float] = spec(None, 'deg', 0.0, 20.0,
                                                     doc='rotation target (default: profile)')
+    rotation_delay_s: typing.Optional[float] = spec(None, 's', 0.0, 10.0,
+                                                    doc='rotation starts this long after V_R '
+                                                    '(default: profile)')
     reaction_delay_s: float = spec(0.0, 's', 0.0, 5.0, doc='delay of the pilot\'s reactions '
                                    'to events')
     recognition_s: float = spec(0.0, 's', 0.0, 5.0, doc='after an engine_cut the pedals and '

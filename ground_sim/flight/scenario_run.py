@@ -83,14 +83,21 @@ class _RecordingEnvironment(Environment):
 
 
 def scenario_profile(sc):
-    """The scenario's pilot profile with its technique (rotation speed, rate, target)."""
+    """
+    The scenario's pilot profile with its technique (rotation rate, target, delay) and its
+    lateral technique (``none``: no wheel and pedals).
+    """
     prof = load_profile(sc.pilot.profile)
     rot = prof.rotate
     if sc.pilot.rotation_rate_deg_s is not None:
         rot = replace(rot, rate_deg_s=sc.pilot.rotation_rate_deg_s)
     if sc.pilot.target_pitch_deg is not None:
         rot = replace(rot, target_pitch_deg=sc.pilot.target_pitch_deg)
+    if sc.pilot.rotation_delay_s is not None:
+        rot = replace(rot, delay_s=sc.pilot.rotation_delay_s)
     prof = replace(prof, rotate=rot)
+    if sc.pilot.lateral == 'none':
+        prof = replace(prof, lateral=replace(prof.lateral, enabled=False))
     return prof
 
 

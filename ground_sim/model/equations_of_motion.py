@@ -24,6 +24,7 @@ import math
 
 import numpy as np
 
+from ground_sim.model._jit import borrow
 from ground_sim.model._jit import jit
 from ground_sim.model.actuators import actuator_rate
 from ground_sim.model.actuators import clamp
@@ -163,13 +164,25 @@ assert N_XS == 18 and N_OUT == N_Y
 @jit
 def body_to_ned(phi, theta, psi):
     """Rotation matrix [-] taking body FRD components to NED (Euler 3-2-1)."""
+    c = np.empty((3, 3))
+    body_to_ned_into(c, phi, theta, psi)
+    return c
+
+
+@jit
+def body_to_ned_into(c, phi, theta, psi):
+    """
+    Fill ``c`` (3x3) with :func:`body_to_ned` (phi, theta, psi [rad]) without allocating.
+
+    Returns (sin phi, cos phi, sin theta, cos theta) [-] for the kinematics.
+
+    """
     cph = math.cos(phi)
     sph = math.sin(phi)
     cth = math.cos(theta)
     sth = math.sin(theta)
     cps = math.cos(psi)
     sps = math.sin(psi)
-    c = np.empty((3, 3))
     c[0, 0] = cth * cps
     c[0, 1] = sph * sth * cps - cph * sps
     c[0, 2] = cph * sth * cps + sph * sps
@@ -179,7 +192,7 @@ def body_to_ned(phi, theta, psi):
     c[2, 0] = -sth
     c[2, 1] = sph * cth
     c[2, 2] = cph * cth
-    return c
+    return sph, cph, sth, cth
 
 
 @jit
@@ -232,6 +245,22 @@ def model(xs, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, dxs, y, wr):
     ``wr`` rows are nose, left main, right main and tail contact: force [N] and moment [N m]
     in body FRD about the CG. ``u`` holds the commands; surfaces act through the actuator lag
     states in ``xs[12:16]`` and thrust through the engine lag states ``xs[16:18]``.
+    Returns the ground-effect factor K [-].
+
+    """
+    return model_work(xs, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, dxs, y, wr,
+                      np.empty((3, 3)), np.empty(6), True)
+
+
+@jit
+def model_work(xs, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, dxs, y, wr, c, fm,
+               outputs):
+    """
+    :func:`model` with its work arrays: ``c`` (3x3) and ``fm`` (6) are overwritten.
+
+    With ``outputs`` False the air-data and flight-path outputs of ``y`` (calibrated
+    airspeed, flight-path angle, ground speed, coefficients, ...) are left as they were: the
+    inner RK4 stages need only ``dxs`` (the same derivative, bit for bit).
 
     """
     p = xs[0]
@@ -250,8 +279,9 @@ def model(xs, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, dxs, y, wr):
     dr = xs[15]
     m = P[P_MASS]
     g = P[P_GRAV]
-    c = body_to_ned(phi, theta, psi)
-    fm = np.zeros(6)
+    sph, cph, sth, cth = body_to_ned_into(c, phi, theta, psi)
+    for j in range(6):
+        fm[j] = 0.0
     for i in range(4):
         for j in range(6):
             wr[i, j] = 0.0
@@ -423,12 +453,13 @@ def model(xs, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, dxs, y, wr):
     _add_wrench(fm, t_l, 0.0, 0.0, P[P_ENG_L_X], P[P_ENG_L_Y], P[P_ENG_L_Z])
 
     # ---------------- translational accelerations without the alpha-dot terms (Eq. 10-12)
-    cth = math.cos(theta)
-    sph = math.sin(phi)
-    cph = math.cos(phi)
     # gravity in the runway frame (x_e along the runway surface, sloped up by P_SLOPE)
-    gx = -g * math.sin(P[P_SLOPE])
-    gz = g * math.cos(P[P_SLOPE])
+    if P[P_SLOPE] != 0.0:
+        gx = -g * math.sin(P[P_SLOPE])
+        gz = g * math.cos(P[P_SLOPE])
+    else:           # the same numbers without the trigonometry
+        gx = -g * 0.0
+        gz = g
     udot = vb * r - wb * q + c[0, 0] * gx + c[2, 0] * gz + fm[0] / m
     vdot = wb * p - ub * r + c[0, 1] * gx + c[2, 1] * gz + fm[1] / m
     wdot = ub * q - vb * p + c[0, 2] * gx + c[2, 2] * gz + fm[2] / m
@@ -485,6 +516,8 @@ def model(xs, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, dxs, y, wr):
     dxs[17] = engine_rate(u[7], xs[17], P[P_FAIL_L], P[P_IDLE], P[P_TAU_ENG], P[P_TAU_SPOOL])
 
     # ---------------- outputs (state.Y)
+    if not outputs:
+        return k_ge
     gs = math.sqrt(dxs[3] * dxs[3] + dxs[4] * dxs[4])
     vin = math.sqrt(gs * gs + dxs[5] * dxs[5])
     y[Y.ALPHA] = alpha
@@ -510,24 +543,25 @@ def model(xs, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, dxs, y, wr):
 
 @jit
 def rk4_advance(xs, u, dt, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, k1, k2, k3, k4, tmp, y,
-                wr):
+                wr, c, fm):
     """
     One classical RK4 step of ``dt`` [s] from ``xs`` whose derivative ``k1`` is given.
 
-    ``xs`` is advanced in place; ``k2``, ``k3``, ``k4``, ``tmp`` (N_XS) are work arrays;
-    ``y``, ``wr`` are overwritten by the stage evaluations. Returns False when the new state
+    ``xs`` is advanced in place; ``k2``, ``k3``, ``k4``, ``tmp`` (N_XS), ``c`` (3x3) and
+    ``fm`` (6) are work arrays; ``wr`` and part of ``y`` are overwritten by the stage
+    evaluations (which skip the air-data outputs). Returns False when the new state
     is not finite (``xs`` then holds it: the caller restores or stops).
 
     """
     for j in range(N_XS):
         tmp[j] = xs[j] + 0.5 * dt * k1[j]
-    model(tmp, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, k2, y, wr)
+    model_work(tmp, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, k2, y, wr, c, fm, False)
     for j in range(N_XS):
         tmp[j] = xs[j] + 0.5 * dt * k2[j]
-    model(tmp, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, k3, y, wr)
+    model_work(tmp, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, k3, y, wr, c, fm, False)
     for j in range(N_XS):
         tmp[j] = xs[j] + dt * k3[j]
-    model(tmp, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, k4, y, wr)
+    model_work(tmp, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, k4, y, wr, c, fm, False)
     ok = True
     for j in range(N_XS):
         xs[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
@@ -545,15 +579,31 @@ def rk4_steps(xs, u, n, dt, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, y, wr):
     is not finite.
 
     """
-    k1 = np.empty(N_XS)
-    k2 = np.empty(N_XS)
-    k3 = np.empty(N_XS)
-    k4 = np.empty(N_XS)
-    tmp = np.empty(N_XS)
+    work = np.empty(5 * N_XS + 15)
+    wk = borrow(work)
+    k1 = wk[0:N_XS]
+    k2 = wk[N_XS:2 * N_XS]
+    k3 = wk[2 * N_XS:3 * N_XS]
+    k4 = wk[3 * N_XS:4 * N_XS]
+    tmp = wk[4 * N_XS:5 * N_XS]
+    c = wk[5 * N_XS:5 * N_XS + 9].reshape((3, 3))
+    fm = wk[5 * N_XS + 9:]
+    # borrowed views (no reference counting in the loop: model._jit.borrow)
+    xs = borrow(xs)
+    u = borrow(u)
+    P = borrow(P)
+    G = borrow(G)
+    k_hb = borrow(k_hb)
+    k_val = borrow(k_val)
+    a_tab = borrow(a_tab)
+    dcl_tab = borrow(dcl_tab)
+    dcm_tab = borrow(dcm_tab)
+    y = borrow(y)
+    wr = borrow(wr)
     for _ in range(n):
-        model(xs, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, k1, y, wr)
+        model_work(xs, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, k1, y, wr, c, fm, False)
         if not rk4_advance(xs, u, dt, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, k1, k2, k3,
-                           k4, tmp, y, wr):
+                           k4, tmp, y, wr, c, fm):
             return False
-    model(xs, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, k1, y, wr)
+    model_work(xs, u, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, k1, y, wr, c, fm, True)
     return True

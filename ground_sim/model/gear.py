@@ -61,7 +61,9 @@ def air_spring(s, area, p0, v0, n):
 
     """
     vol = v0 - area * s
-    ratio = (v0 / vol) ** n
+    ratio = v0 / vol
+    if n != 1.0:    # pow(x, 1) == x: the isothermal strut skips the pow
+        ratio = ratio ** n
     force = area * (p0 * ratio - P_ATM)
     stiffness = area * p0 * ratio * n * area / vol
     return force, stiffness

@@ -328,7 +328,7 @@ def apply_deadman(cmd):
     return cmd if cmd.deadman else neutral_command()
 
 
-def _surface(c, at_plus, at_minus):
+def surface_deflection(c, at_plus, at_minus):
     """Map c in [-1, 1] piecewise linearly: 0 -> 0, +1 -> at_plus, -1 -> at_minus [rad]."""
     return c * at_plus if c >= 0.0 else -c * at_minus
 
@@ -367,9 +367,9 @@ def direct_law(cmd, aircraft, out=None):
     throttle = min(max(cmd.throttle, 0.0), 1.0)
     # aft stick (pitch > 0) -> trailing edge up (the negative limit); pedal right -> rudder
     # trailing edge right (negative); stick right -> right wing down (positive aileron)
-    u[U.DELTA_E] = _surface(pitch, e_lo, e_hi)
-    u[U.DELTA_A] = _surface(roll, a_hi, a_lo)
-    u[U.DELTA_R] = _surface(yaw, r_lo, r_hi)
+    u[U.DELTA_E] = surface_deflection(pitch, e_lo, e_hi)
+    u[U.DELTA_A] = surface_deflection(roll, a_hi, a_lo)
+    u[U.DELTA_R] = surface_deflection(yaw, r_lo, r_hi)
     u[U.DELTA_IH] = act.stabilizer_takeoff
     u[U.THROTTLE_L] = throttle
     u[U.THROTTLE_R] = throttle

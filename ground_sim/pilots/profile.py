@@ -153,6 +153,8 @@ class RotateSpec(_Checked):
     rate_deg_s: float = _f(2.5, 'deg/s', 0.1, 20.0)
     target_pitch_deg: float = _f(8.0, 'deg', 0.0, 25.0)
     full_aft: bool = _f(False)
+    delay_s: float = _f(0.0, 's', 0.0, 10.0, 'the rotation starts this long after V_R '
+                        '(a late rotation)')
 
 
 @dataclass(frozen=True)

@@ -387,8 +387,33 @@ def profile_rotation_speed(profile, aircraft):
     return rotation_speed(aircraft) if profile.v_r_kt is None else profile.v_r_kt * KT
 
 
-def _clamp1(v):
-    return min(max(v, -1.0), 1.0)
+def lateral_demand(y_e, vy, psi, r, phi, p, trim, dt, k_psi, k_r, k_i, k_y, k_vy, psi_lim,
+                   k_phi, k_p):
+    """
+    The lateral pilot of a profile (:class:`ground_sim.pilots.profile.LateralGains`).
+
+    Heading reference ``-k_y y_e - k_vy vy`` within ``+-psi_lim`` [rad] (back to the centre
+    line, ``y_e`` [m], ``vy`` = dy_e/dt [m/s]); pedal ``-(k_psi e + k_r r) + trim`` with the
+    heading error ``e = psi - psi_ref`` [rad], yaw rate ``r`` [rad/s] and the pedal trim
+    integrating ``-k_i e`` over ``dt`` [s]; wheel ``-(k_phi phi + k_p p)`` (bank [rad], roll
+    rate [rad/s]). Plain float arithmetic (the batch engine compiles the same source).
+
+    Returns
+    -------
+    (roll stick, pedal, pedal trim) in [-1, 1], right positive.
+
+    """
+    psi_ref = min(max(-k_y * y_e - k_vy * vy, -psi_lim), psi_lim)
+    err = psi - psi_ref
+    trim = min(max(trim - k_i * err * dt, -1.0), 1.0)
+    yaw = min(max(-(k_psi * err + k_r * r) + trim, -1.0), 1.0)
+    roll = min(max(-(k_phi * phi + k_p * p), -1.0), 1.0)
+    return roll, yaw, trim
+
+
+def lateral_gains(g):
+    """The gains of :func:`lateral_demand` from a LateralGains (``k_psi`` .. ``k_p``) [SI]."""
+    return (g.k_psi, g.k_r, g.k_i, g.k_y, g.k_vy, g.psi_ref_max_deg * DEG, g.k_phi, g.k_p)
 
 
 class ScriptedPilot:
@@ -460,6 +485,7 @@ class ScriptedPilot:
         self._law_phase = 'hold'
         self._theta0 = 0.0
         self._t_rot = None
+        self._t_vr = None
         self._prev_y = None
         self._vy = 0.0
         self._dt = 0.0
@@ -518,7 +544,10 @@ class ScriptedPilot:
                 return 'roll' if t > 0.0 and t >= p.release.duration_s else None
             if ph == 'roll' and self._engine_out:
                 return 'engine_failure'
-            return 'rotate' if s.v_cal >= self.v_r else None
+            if self._t_vr is None and s.v_cal >= self.v_r:
+                self._t_vr = s.t
+            return 'rotate' if self._t_vr is not None and \
+                s.t >= self._t_vr + p.rotate.delay_s else None
         if ph == 'rotate':
             return 'climb' if not (s.wow_main or s.wow_nose) else None
         if ph == 'climb':
@@ -608,12 +637,9 @@ class ScriptedPilot:
         g = self.profile.lateral
         if not g.enabled:
             return 0.0, 0.0
-        lim = g.psi_ref_max_deg * DEG
-        psi_ref = min(max(-g.k_y * s.y_e - g.k_vy * self._vy, -lim), lim)
-        err = s.psi - psi_ref
-        self._pedal_trim = _clamp1(self._pedal_trim - g.k_i * err * self._dt)
-        yaw = _clamp1(-(g.k_psi * err + g.k_r * s.r) + self._pedal_trim)
-        roll = _clamp1(-(g.k_phi * s.phi + g.k_p * s.p))
+        roll, yaw, self._pedal_trim = lateral_demand(s.y_e, self._vy, s.psi, s.r, s.phi, s.p,
+                                                     self._pedal_trim, self._dt,
+                                                     *lateral_gains(g))
         return roll, yaw
 
     def _pitch(self, s):
