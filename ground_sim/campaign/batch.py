@@ -88,7 +88,7 @@ RECORD = ('t', 'x_e', 'theta', 'q', 'v_cal', 'h_gear', 'tail_clearance', 'delta_
 ENV = ('active', 'wind_mps', 'shear', 'z0_m', 'dir_n', 'dir_e', 'dir_d', 'turbulence',
        'w20_mps', 'span_m') + tuple(f'tau_{a}{k}' for a in 'uvw' for k in range(3)) \
     + tuple(f'weight_{a}{k}' for a in 'uvw' for k in range(3)) \
-    + ('cut', 'cut_cas_kt', 'cut_left', 'cut_loss', 'gusts')
+    + ('cut', 'cut_cas_kt', 'cut_left', 'cut_loss', 'gusts', 'noise_row')
 MAX_GUSTS = 4
 #: fields of each gust after :data:`ENV`
 GUST = ('start_s', 'length_m', 'amplitude_mps', 'ramp', 'vertical', 'dir_n', 'dir_e', 'dir_d')
@@ -96,7 +96,7 @@ N_ENV = len(ENV) + MAX_GUSTS * len(GUST)
 (E_ON, E_WIND, E_SHEAR, E_Z0, E_DIR, _, _, E_TURB, E_W20, E_SPAN) = range(10)
 E_TAU = 10
 E_WEIGHT = 19
-E_CUT, E_CUT_CAS, E_CUT_LEFT, E_CUT_LOSS, E_NGUST = range(28, 33)
+E_CUT, E_CUT_CAS, E_CUT_LEFT, E_CUT_LOSS, E_NGUST, E_NOISE = range(28, 34)
 E_GUST = len(ENV)
 #: the environment's running state: t_last (NaN: none yet), air distance [m], cut fired,
 #: the noise row, gust starts [m of air distance] (NaN: not yet), turbulence filters and
@@ -499,8 +499,8 @@ def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dc
         borrow(dcl_a[i]), borrow(dcm_a[i])
     pilot, lc, ev, ex, rec = borrow(pilot_a[i]), borrow(lc_a[i]), borrow(ev_a[i]), \
         borrow(ex_a[i]), borrow(rec_a[i])
-    ep, es, xi, lat, st = borrow(ep_a[i]), borrow(es_a[i]), borrow(xi_a[i]), borrow(lat_a[i]), \
-        borrow(st_a[i])
+    ep, es, lat, st = borrow(ep_a[i]), borrow(es_a[i]), borrow(lat_a[i]), borrow(st_a[i])
+    xi = borrow(xi_a[int(ep[E_NOISE])])     # the turbulence noise of its seed
     status = status_a[i]
     k1 = st[ST_K1:ST_K1 + N_XS]
     u_eval = st[ST_UE:ST_UE + N_U]
@@ -936,13 +936,21 @@ def fly_batch(aircraft, rotation_rate, target_pitch, law_config, vr=None, full_a
         if sc is not None:
             ep[i], turbs[i] = env_array(sc, acs[i].geometry.b)
             _runway(args[0][i], sc)
-    # the turbulence noise of each row, drawn as its Turbulence draws it (4 per update)
+    # the turbulence noise of each seed, drawn as its Turbulence draws it (4 per update;
+    # the numbers depend on the seed only, so the rows of one seed share them)
     n_noise = int(t_max / dt) + 3 if any(t is not None for t in turbs) else 1
-    xi = np.zeros((n, n_noise, 4))
+    seeds = {}
     for i, turb in enumerate(turbs):
         if turb is not None:
+            ep[i, E_NOISE] = seeds.setdefault(repr(turb.seed), len(seeds))
+    xi = np.zeros((max(len(seeds), 1), n_noise, 4))
+    done = set()
+    for i, turb in enumerate(turbs):
+        k = int(ep[i, E_NOISE])
+        if turb is not None and k not in done:
             turb.reset()
-            xi[i] = turb.rng.standard_normal((n_noise, 4))
+            xi[k] = turb.rng.standard_normal((n_noise, 4))
+            done.add(k)
     sizes = np.ones(n, dtype=np.int64) if share is None else np.asarray(share, dtype=np.int64)
     if sizes.ndim != 1 or np.any(sizes < 1) or int(sizes.sum()) != n:
         raise ValueError(f'fly_batch: share must be group sizes >= 1 summing to {n}')
@@ -951,8 +959,7 @@ def fly_batch(aircraft, rotation_rate, target_pitch, law_config, vr=None, full_a
         for j in range(i + 1, i + k):
             differ = [name for name, a in (('state', xs), ('aircraft', args[0]),
                                            ('gear', args[1]), ('pilot', pilot), ('command', u),
-                                           ('environment', ep), ('lateral pilot', lat),
-                                           ('turbulence', xi))
+                                           ('environment', ep), ('lateral pilot', lat))
                       if not np.array_equal(a[i], a[j])]
             if lc[i, C_QMAX] != lc[j, C_QMAX]:
                 differ.append('law q_max (the stick scale)')

@@ -22,7 +22,8 @@ def add_parser(sub):
     p.add_argument('--out', metavar='DIR', help='output folder (default: campaign_<name>)')
     p.add_argument('--json', action='store_true',
                    help='JSON on stdout: runs, p_tail_strike, ci95 ([low, high], the first '
-                        'variant), variants.<name>.*, aircraft_steps_per_s, wall_s, files')
+                        'variant), variants.<name>.*, aircraft_steps_per_s, '
+                        'takeoff_steps_per_s, wall_s, files')
     p.add_argument('--resume', action='store_true',
                    help='keep the chunks already in DIR (same campaign file, runs, seed)')
     p.add_argument('--no-plots', action='store_true', help='no PNG plots')
@@ -67,7 +68,8 @@ def run(args):
         return 0
     print(f'Campaign {camp.name} on {camp.base.name}: {camp.runs} runs, seed {camp.seed}, '
           f'{info["wall_s"]:.1f} s wall ({summary["aircraft_steps_per_s"] or 0:.3g} '
-          'aircraft-steps/s)')
+          f'aircraft-steps/s integrated, {summary["takeoff_steps_per_s"] or 0:.3g} '
+          'takeoff-steps/s)')
     ref = summary['reference_variant']
     for name, v in summary['variants'].items():
         lo, hi = v['ci95']
