@@ -246,9 +246,13 @@ def run_bringup(clock='realtime', pilot='scripted', profile='normal_takeoff_fbw'
     cmds = node_commands(clock, pilot, profile, record, fbw, aircraft, foxglove, fbw_trigger,
                          scenario, fbw_params)
     line = ProgressLine(stream if stream is not None else sys.stderr)
-    # SIGINT as a KeyboardInterrupt here (rclpy's handler would shut the context down
-    # first, and the clean stop below could no longer spin)
+    # SIGINT and SIGTERM only set a flag that the loops below look at (rclpy's handler would
+    # shut the context down first, and the clean stop could no longer spin; a
+    # KeyboardInterrupt raised inside an executor call can surface as pybind11's
+    # RuntimeError instead, which a clean stop must not depend on)
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    stop = []
+    handlers = _catch_signals(stop)
     node = BringUp()
     executor = make_executor('single_threaded')
     executor.add_node(node)
@@ -262,6 +266,7 @@ def run_bringup(clock='realtime', pilot='scripted', profile='normal_takeoff_fbw'
         end = time.monotonic() + ready_timeout
         while not node.ready(expected):
             node.spin_for(executor, 0.2)
+            _interrupted(stop)
             dead = children.exited()
             if dead:
                 n, code = next(iter(dead.items()))
@@ -284,6 +289,7 @@ def run_bringup(clock='realtime', pilot='scripted', profile='normal_takeoff_fbw'
         pilot_name = 'scripted_pilot' if pilot == 'scripted' else 'joystick'
         while True:
             node.spin_for(executor, 0.1)
+            _interrupted(stop)
             dead = children.exited()
             if pilot_name in dead:
                 reason = (f'pilot profile done ({node.phase or "?"})' if dead[pilot_name] == 0
@@ -313,9 +319,28 @@ def run_bringup(clock='realtime', pilot='scripted', profile='normal_takeoff_fbw'
         info['exit_codes'] = children.stop(order)
         node.destroy_node()
         rclpy.try_shutdown()
+        for sig, old in handlers.items():
+            signal.signal(sig, old)
     info['reason'] = reason
     info['phase'] = node.phase
     return node.log.history(), info
+
+
+def _catch_signals(stop):
+    """SIGINT and SIGTERM append to ``stop``; return the previous handlers (main thread)."""
+    old = {}
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        try:
+            old[sig] = signal.signal(sig, lambda signum, frame: stop.append(signum))
+        except ValueError:      # not the main thread: keep the default behaviour
+            break
+    return old
+
+
+def _interrupted(stop):
+    """Raise KeyboardInterrupt (in plain Python) once a signal asked to stop."""
+    if stop:
+        raise KeyboardInterrupt
 
 
 def progress_text(rows, phase=''):
