@@ -332,11 +332,15 @@ class Pilot:
         self.pub_joy = node.create_publisher(Joy, '/joy', qos)
         self.pub_thr = node.create_publisher(Float64MultiArray, '/ground_sim/cmd/throttle', qos)
         self.pub_brk = node.create_publisher(Float64MultiArray, '/ground_sim/cmd/brakes', qos)
-        node.create_subscription(JointState, '/ground_sim/state', self._on_state, qos)
-        node.create_subscription(JointState, '/ground_sim/outputs', self._on_outputs, qos)
-        node.create_subscription(JointState, '/ground_sim/command', self._on_command, qos)
-        node.create_subscription(JointState, '/ground_sim/cmd/surfaces', self._on_fbw, qos)
-        node.create_subscription(JointState, '/fbw/status', self._on_status, qos)
+        # deep queues: the test's one loop serves five topics (several hundred Hz in fast
+        # mode) and must not drop the FBW commands it compares the sim's elevator with (with
+        # a depth of 10, 14 of 972 sim samples had no FBW command to match in one CI run)
+        deep = 2000
+        node.create_subscription(JointState, '/ground_sim/state', self._on_state, deep)
+        node.create_subscription(JointState, '/ground_sim/outputs', self._on_outputs, deep)
+        node.create_subscription(JointState, '/ground_sim/command', self._on_command, deep)
+        node.create_subscription(JointState, '/ground_sim/cmd/surfaces', self._on_fbw, deep)
+        node.create_subscription(JointState, '/fbw/status', self._on_status, deep)
         self._msg_thr = Float64MultiArray(data=[1.0, 1.0])
         self._msg_brk = Float64MultiArray(data=[0.0, 0.0])
 
