@@ -117,6 +117,24 @@ class StepResult(NamedTuple):
     reason: str = ''
 
 
+def pack_runway(P, surface='dry', depth=0.0, slope=0.0, antiskid=ANTISKID_EFFICIENCY):
+    """
+    Write a runway condition into a packed parameter vector ``P`` (:meth:`Simulator.set_runway`).
+
+    Raises InputError (nothing written) for an unknown surface or a value out of range.
+
+    """
+    idx = surface_index(surface)
+    for name, v, lo, hi in (('depth', depth, 0.0, 0.1), ('slope', slope, -0.05, 0.05),
+                            ('antiskid', antiskid, 0.0, 1.0)):
+        if not (math.isfinite(v) and lo <= v <= hi):
+            raise InputError(f'runway {name} must be within [{lo}, {hi}], got {v!r}')
+    P[P_SURFACE] = float(idx)
+    P[P_DEPTH] = float(depth)
+    P[P_SLOPE] = float(slope)
+    P[P_ANTISKID] = float(antiskid)
+
+
 class Simulator:
     """
     Fixed-step RK4 simulation of one aircraft.
@@ -339,16 +357,7 @@ class Simulator:
         frame); the antiskid efficiency [-] of 25.109(c)(2) (used on a smooth wet runway).
 
         """
-        idx = surface_index(surface)
-        for name, v, lo, hi in (('depth', depth, 0.0, 0.1), ('slope', slope, -0.05, 0.05),
-                                ('antiskid', antiskid, 0.0, 1.0)):
-            if not (math.isfinite(v) and lo <= v <= hi):
-                raise InputError(f'runway {name} must be within [{lo}, {hi}], got {v!r}')
-        P = self.md.P
-        P[P_SURFACE] = float(idx)
-        P[P_DEPTH] = float(depth)
-        P[P_SLOPE] = float(slope)
-        P[P_ANTISKID] = float(antiskid)
+        pack_runway(self.md.P, surface, depth, slope, antiskid)
 
     @property
     def wind(self):

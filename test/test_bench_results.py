@@ -221,3 +221,31 @@ def test_soak_memory_slope():
     flat = soak.slope_per_min([(t, 80.0 + 0.1 * (t % 4 == 0)) for t in range(0, 600, 2)], 60)
     assert abs(flat['slope_mib_per_min']) < 1e-2
     assert soak.slope_per_min([(0, 1.0), (2, 1.0)], 0)['n'] == 2
+
+
+def test_readme_campaign_figures_are_the_committed_results():
+    """The campaign paragraph's numbers: doc/campaign/tail_strike_500.json and campaign.json."""
+    with open(os.path.join(REPO, 'README.md'), encoding='utf-8') as fh:
+        text = ' '.join(fh.read().split())
+    with open(os.path.join(REPO, 'doc', 'campaign', 'tail_strike_500.json'),
+              encoding='utf-8') as fh:
+        small = json.load(fh)
+    on, off = small['variants']['protection_on'], small['variants']['protection_off']
+    lo, hi = off['ci95']
+    pen = off['vs_protection_on']['distance_penalty_35ft_m']
+    assert (f"PNGs, {small['wall_s']:.0f} s): protection on {on['tail_strikes']}/500 strikes "
+            f"(95 % interval 0-{100 * on['ci95'][1]:.2f} %), off {off['tail_strikes']}/500 = "
+            f"{100 * off['p_tail_strike']:.1f} % ({100 * lo:.2f}-{100 * hi:.2f} %), the "
+            f"protection costing {-pen['mean']:.1f} m ({-pen['ci95'][1]:.1f}-"
+            f"{-pen['ci95'][0]:.1f}) to 35 ft") in text
+    f = _result('campaign')['figures']
+    big = f['campaign_10k']
+    assert f['campaign_10k_measured'] and big['takeoffs'] == 10000
+    strikes = big['tail_strikes']
+    assert (f"10 000 takeoffs, {big['wall_s']:.0f} s on 2 workers, goal 300 s met): off "
+            f"{strikes['protection_off']}/5000 = {strikes['protection_off'] / 50:.2f} %, on "
+            f"{strikes['protection_on']}/5000") in text
+    rate = f['batch_2_threads']['aircraft_steps_per_s']['median']
+    ratio = f['ratios']['batch_2_threads_vs_jsbsim_bare']
+    assert f"integrates {rate:.1e} aircraft-steps/s on 2 threads, {ratio:.1f}x JSBSim" \
+        .replace('e+05', 'e5') in text

@@ -163,7 +163,8 @@ def test_shared_variants_equal_separate_flights(aircraft):
     # never in the normal rotation, during the fast ones (after V_R, about 34.6 s)
     assert np.isnan(f[[0, 3, 6, 1]]).all() and list(f[[2, 5, 8]]) == [10.0, 10.0, 10.0]
     assert 34600 < f[4] < shared.steps[4] and 34600 < f[7] < shared.steps[7]
-    assert shared.flown_steps < 0.75 * alone.flown_steps == 0.75 * alone.steps.sum()
+    assert alone.flown_steps == alone.steps.sum()
+    assert shared.flown_steps < 0.75 * alone.flown_steps
     with pytest.raises(ValueError, match='rows 0 and 1 share a group but differ in pilot'):
         fly_batch([ac, ac], [2.5 * DEG, 3.0 * DEG], 15.0 * DEG, cfg, share=[2], t_max=0.1)
 

@@ -43,6 +43,7 @@ from ground_sim.model.layout import P_GUST_R
 from ground_sim.model.layout import P_WIND_D
 from ground_sim.model.layout import P_WIND_E
 from ground_sim.model.layout import P_WIND_N
+from ground_sim.model.wind import gust_shape
 from ground_sim.model.wind import log_shear
 from ground_sim.model.wind import low_altitude_scales
 from ground_sim.model.wind import N_STATE as N_TURB_STATE
@@ -336,16 +337,7 @@ _log_shear = _njit(log_shear)
 _low_altitude_scales = _njit(low_altitude_scales)
 
 
-@_njit
-def _one_minus_cosine(s, amplitude, length, ramp):
-    """:func:`ground_sim.model.wind.one_minus_cosine` (``ramp``: shape 'ramp'), compiled."""
-    if s < 0.0:
-        return 0.0
-    if not ramp:
-        return 0.5 * amplitude * (1.0 - math.cos(2.0 * math.pi * s / length)) if s <= length \
-            else 0.0
-    return 0.5 * amplitude * (1.0 - math.cos(math.pi * s / length)) if s <= length \
-        else amplitude
+_gust_shape = _njit(gust_shape)
 
 
 @_njit
@@ -409,8 +401,7 @@ def _env_update(t, xs, y, P, ep, es, xi):
             es[ES_GUST + i] = es[ES_DIST]
         if math.isnan(es[ES_GUST + i]):
             continue
-        v = _one_minus_cosine(es[ES_DIST] - es[ES_GUST + i], ep[o + 2], ep[o + 1],
-                              ep[o + 3] != 0.0)
+        v = _gust_shape(es[ES_DIST] - es[ES_GUST + i], ep[o + 2], ep[o + 1], ep[o + 3] != 0.0)
         if ep[o + 4] != 0.0:
             wn = wn + 0.0
             we = we + 0.0
@@ -782,21 +773,6 @@ def env_array(scenario, span):
     return ep, turb
 
 
-def _runway(P, scenario):
-    """The scenario's runway into a packed P (:meth:`Simulator.set_runway`'s entries)."""
-    from ground_sim.model.layout import P_ANTISKID
-    from ground_sim.model.layout import P_DEPTH
-    from ground_sim.model.layout import P_SLOPE
-    from ground_sim.model.layout import P_SURFACE
-    from ground_sim.model.runway import ANTISKID
-    from ground_sim.model.runway import surface_index
-    rw = scenario.runway
-    P[P_SURFACE] = float(surface_index(rw.surface))
-    P[P_DEPTH] = float(rw.depth_mm * 1e-3)
-    P[P_SLOPE] = float(math.atan(rw.slope_pct / 100.0))
-    P[P_ANTISKID] = float(ANTISKID[rw.antiskid])
-
-
 def _start(aircraft, dt, options=None):
     """(xs, y, wr, args, u) of a rest simulator of ``aircraft`` (cached per object)."""
     from ground_sim.flight.harness import takeoff_command
@@ -871,6 +847,8 @@ def fly_batch(aircraft, rotation_rate, target_pitch, law_config, vr=None, full_a
     from ground_sim.linear.cases import rotation_speed
     n = None
     from ground_sim.flight.environment import pack_options
+    from ground_sim.flight.environment import runway_setting
+    from ground_sim.sim import pack_runway
     for v in (aircraft, rotation_rate, target_pitch, law_config, vr, full_aft, environment,
               lateral, rotation_delay):
         if isinstance(v, (list, tuple, np.ndarray)):
@@ -935,7 +913,7 @@ def fly_batch(aircraft, rotation_rate, target_pitch, law_config, vr=None, full_a
     for i, sc in enumerate(scs):
         if sc is not None:
             ep[i], turbs[i] = env_array(sc, acs[i].geometry.b)
-            _runway(args[0][i], sc)
+            pack_runway(args[0][i], *runway_setting(sc))
     # the turbulence noise of each seed, drawn as its Turbulence draws it (4 per update;
     # the numbers depend on the seed only, so the rows of one seed share them)
     n_noise = int(t_max / dt) + 3 if any(t is not None for t in turbs) else 1

@@ -123,6 +123,13 @@ def pack_options(scenario):
             'isa_deviation': ap.isa_deviation_c}
 
 
+def runway_setting(scenario):
+    """The scenario's runway as :meth:`Simulator.set_runway` takes it (surface, depth [m],
+    slope [rad], antiskid efficiency [-])."""
+    rw = scenario.runway
+    return rw.surface, rw.depth_mm * 1e-3, math.atan(rw.slope_pct / 100.0), ANTISKID[rw.antiskid]
+
+
 class _Fired:
     """An event that fired: when its trigger was met and when its action is due [s]."""
 
@@ -197,9 +204,7 @@ class Environment:
         if self.turbulence_model is not None:
             self.turbulence_model.reset()
         if sim is not None:
-            rw = self.scenario.runway
-            sim.set_runway(rw.surface, rw.depth_mm * 1e-3, math.atan(rw.slope_pct / 100.0),
-                           ANTISKID[rw.antiskid])
+            sim.set_runway(*runway_setting(self.scenario))
             sim.set_engine_failure(0.0, 0.0)
             sim.set_spoilers(0.0)
             self.update(sim)

@@ -324,12 +324,20 @@ def one_minus_cosine(s, amplitude, length, shape='full'):
     """
     if not length > 0.0:
         raise ValueError(f'gust length must be > 0 m, got {length}')
+    if shape not in ('full', 'ramp'):
+        raise ValueError(f"unknown gust shape {shape!r}; expected 'full' or 'ramp'")
+    return gust_shape(s, amplitude, length, shape == 'ramp')
+
+
+def gust_shape(s, amplitude, length, ramp):
+    """
+    :func:`one_minus_cosine` without its checks (``ramp``: shape 'ramp'); plain float
+    arithmetic that the batch engine compiles. ``s``, ``length`` [m], ``amplitude`` [m/s].
+    """
     if s < 0.0:
         return 0.0
-    if shape == 'full':
+    if not ramp:
         return 0.5 * amplitude * (1.0 - math.cos(2.0 * math.pi * s / length)) if s <= length \
             else 0.0
-    if shape == 'ramp':
-        return 0.5 * amplitude * (1.0 - math.cos(math.pi * s / length)) if s <= length \
-            else amplitude
-    raise ValueError(f"unknown gust shape {shape!r}; expected 'full' or 'ramp'")
+    return 0.5 * amplitude * (1.0 - math.cos(math.pi * s / length)) if s <= length \
+        else amplitude
