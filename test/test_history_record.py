@@ -64,3 +64,35 @@ def test_scenario_record_file_is_the_default(tmp_path, capsys):
     assert main(['run', str(scen), '--json']) == 0
     assert json.loads(capsys.readouterr().out)['record'] == str(target)
     assert bag_info(str(target))['scenario']['name'] == 'rec'
+
+
+def test_flight_log_joins_topics_by_stamp_not_by_arrival():
+    """
+    DDS delivers each topic in order but not the topics in step: a state that arrives after the
+    outputs of its own step (here three steps late) still lands in that step's row.
+
+    """
+    from ground_sim.flight.log import FlightLog
+    log = FlightLog()
+    stamps = [0.01 * k for k in range(6)]
+    for k, t in enumerate(stamps):
+        log.on_vector('/ground_sim/outputs', t, ['v_cal'], [50.0 + k])
+        if k >= 3:                      # the state of step k - 3 arrives now
+            log.on_vector('/ground_sim/state', stamps[k - 3], ['x_e', 'theta'],
+                          [10.0 * (k - 3), 0.1])
+    for k in range(3, 6):
+        log.on_vector('/ground_sim/state', stamps[k], ['x_e'], [10.0 * k])   # late, no theta
+    # live rows hold what had arrived (the progress line): stale by three steps
+    assert np.array_equal([r['x_e'] for r in log.rows], [np.nan] * 4 + [0.0, 10.0],
+                          equal_nan=True)
+    h = log.history()
+    assert list(h['x_e']) == [0.0, 10.0, 20.0, 30.0, 40.0, 50.0]
+    assert list(h['v_cal']) == [50.0, 51.0, 52.0, 53.0, 54.0, 55.0]
+    # a name missing from later samples holds its last stamped value
+    assert list(h['theta']) == [0.1] * 6
+    # a row before a topic's first sample is NaN
+    log2 = FlightLog()
+    log2.on_vector('/ground_sim/outputs', 0.0, ['v_cal'], [1.0])
+    log2.on_vector('/ground_sim/state', 0.01, ['x_e'], [5.0])
+    log2.on_vector('/ground_sim/outputs', 0.01, ['v_cal'], [2.0])
+    assert np.isnan(log2.history()['x_e'][0]) and log2.history()['x_e'][1] == 5.0

@@ -2,9 +2,12 @@
 Time histories of a run assembled from the sim's named vectors (live topics or a bag).
 
 The simulator publishes named vectors (``sensor_msgs/JointState`` used as name/value pairs)
-on several topics; :class:`FlightLog` keeps the latest value of every name per topic and
-appends one row per ``/ground_sim/outputs`` sample, so all channels share the outputs'
-time base (sample and hold). Pure Python: the bring-up node feeds it from subscriptions,
+on several topics; :class:`FlightLog` appends one row per ``/ground_sim/outputs`` sample, so
+all channels share the outputs' time base, and joins the other topics by their stamps: a row
+at ``t`` holds each topic's newest sample stamped at or before ``t`` (sample and hold in sim
+time, not in arrival order; DDS delivers each topic in order, but not the topics in step with
+each other, and a state that arrives after the outputs of the same step still lands in their
+row). Pure Python: the bring-up node feeds it from subscriptions,
 ``ground_sim.recording.export`` from an MCAP file; both then reuse the offline harness's event
 detector (:func:`ground_sim.flight.events.events_from_history`) and plots
 (:func:`ground_sim.analysis.figures.plot_takeoff`). The channels are those the harness records
@@ -39,22 +42,30 @@ class FlightLog:
     def __init__(self):
         self.latest = {t: {} for t in TOPICS}
         self.rows = []
+        #: topic -> [(stamp [s], {name: value})] for the topics joined by stamp
+        self.samples = {t: [] for t in TOPICS if t != OUTPUTS_TOPIC}
 
     def on_vector(self, topic, t, names, values):
         """
         Take one named vector of ``topic`` stamped ``t`` [s] (sim time).
 
         A sample of ``/ground_sim/outputs`` appends a row; non-finite values are kept as NaN.
+        :attr:`rows` are built live from the newest sample of each topic received (for the
+        progress line); :meth:`history` joins the topics by stamp.
 
         """
         if topic not in self.latest:
             return
         store = self.latest[topic]
+        sample = {}
         for n, v in zip(names, values):
             v = float(v)
-            store[n] = v if math.isfinite(v) else math.nan
+            sample[n] = v if math.isfinite(v) else math.nan
+        store.update(sample)
         if topic == OUTPUTS_TOPIC:
             self.rows.append(self._row(t))
+        else:
+            self.samples[topic].append((float(t), sample))
 
     def _row(self, t):
         out = self.latest[OUTPUTS_TOPIC]
@@ -71,9 +82,43 @@ class FlightLog:
         return row
 
     def history(self):
-        """Dict channel -> array over all rows (``channels.CHANNELS``)."""
-        return {ch: np.array([r[ch] for r in self.rows], dtype=float) for ch in CHANNELS}
+        """
+        Dict channel -> array over all rows (``channels.CHANNELS``).
+
+        The channels of the outputs topic are its samples; a channel of another topic
+        (:data:`SOURCES`) holds, at each row's stamp ``t``, the value of that topic's newest
+        sample with that name stamped at or before ``t`` (the last one received among equal
+        stamps; NaN before the first).
+
+        """
+        hist = {ch: np.array([r[ch] for r in self.rows], dtype=float) for ch in CHANNELS}
+        t = hist['t']
+        for ch, (topic, name) in SOURCES.items():
+            if ch in hist:
+                hist[ch] = _sample_and_hold(self.samples[topic], name, t)
+        return hist
 
     def __len__(self):
         """Return the number of rows (outputs samples)."""
         return len(self.rows)
+
+
+def _sample_and_hold(samples, name, t):
+    """
+    Values of ``name`` at the times ``t`` [s]: each from the newest of ``samples`` (a list of
+    ``(stamp, {name: value})`` in arrival order) that has ``name`` and is stamped at or
+    before it; NaN where none is.
+
+    """
+    out = np.full(len(t), math.nan)
+    have = [(s, v[name]) for s, v in samples if name in v]
+    if not have or len(t) == 0:
+        return out
+    stamps = np.array([s for s, _ in have])
+    values = np.array([v for _, v in have])
+    order = np.argsort(stamps, kind='stable')           # equal stamps keep arrival order
+    stamps, values = stamps[order], values[order]
+    idx = np.searchsorted(stamps, t, side='right') - 1  # the last sample with stamp <= t
+    held = idx >= 0
+    out[held] = values[idx[held]]
+    return out
