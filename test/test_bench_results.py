@@ -249,3 +249,27 @@ def test_readme_campaign_figures_are_the_committed_results():
     ratio = f['ratios']['batch_2_threads_vs_jsbsim_bare']
     assert f"integrates {rate:.1e} aircraft-steps/s on 2 threads, {ratio:.1f}x JSBSim" \
         .replace('e+05', 'e5') in text
+
+
+def test_readme_sensor_campaign_figures_are_the_committed_result():
+    """The tail_strike_sensors paragraph: doc/campaign/tail_strike_sensors_500.json."""
+    with open(os.path.join(REPO, 'README.md'), encoding='utf-8') as fh:
+        text = ' '.join(fh.read().split())
+    with open(os.path.join(REPO, 'doc', 'campaign', 'tail_strike_sensors_500.json'),
+              encoding='utf-8') as fh:
+        d = json.load(fh)
+    on, off = d['variants']['protection_on'], d['variants']['protection_off']
+    fo, ff = on['sensitivity']['tail_clearance'], off['sensitivity']['tail_clearance']
+
+    def cm(x):
+        return f'{100 * x:+.2f}'
+    assert (f"`doc/campaign/tail_strike_sensors_500.json`, {d['wall_s']:.0f} s): protection on "
+            f"{on['tail_strikes']}/500 strikes, off {off['tail_strikes']}/500.") in text
+    th, tf = fo['ci95']['theta_bias_deg'], ff['ci95']['theta_bias_deg']
+    assert (f"protection on, {cm(fo['slope']['theta_bias_deg'])} cm per degree of pitch bias "
+            f"({cm(th[0])} to {cm(th[1])};") in text
+    assert (f"with it off {cm(ff['slope']['theta_bias_deg'])} cm ({cm(tf[0])} to "
+            f"{cm(tf[1])}:") in text
+    assert f"moves it {cm(fo['slope']['q_bias_deg_s'])} cm per deg/s" in text
+    # the physics the paragraph claims: the attitude bias acts only through the protection
+    assert th[0] > 0.0 and tf[0] < 0.0 < tf[1]

@@ -7,6 +7,7 @@ costs about 0.2 s) through the one harness; rows are compared exactly.
 """
 
 import json
+import math
 import os
 import shutil
 import signal
@@ -68,6 +69,43 @@ def test_paired_difference_covers_a_known_difference():
     assert r['only_1'] == 1 and r['diff'] == pytest.approx(1 / 3)
 
 
+def test_linear_fit_slopes_intervals_and_coverage():
+    """
+    Known slopes are recovered; one regressor's interval is the textbook t * s / sqrt(Sxx);
+    the 95 % intervals cover the true slope in about 95 % of 400 samples.
+    """
+    from scipy.stats import t as student_t
+    from ground_sim.campaign.stats import linear_fit
+    rng = np.random.default_rng(3)
+    n = 400
+    x1, x2 = rng.uniform(-3, 3, n), rng.normal(60000.0, 5000.0, n)
+    y = 0.3 - 0.05 * x1 + 2e-5 * x2 + rng.normal(0.0, 0.01, n)
+    X = np.column_stack([x1, x2, np.full(n, 7.0)])       # a constant column is dropped
+    X[5, 0] = np.nan                                       # a row with a NaN input too
+    fit = linear_fit(X, y, ['a', 'b', 'c'])
+    assert set(fit['slope']) == {'a', 'b'} and fit['n'] == n - 1
+    assert fit['slope']['a'] == pytest.approx(-0.05, abs=1e-3)
+    assert fit['slope']['b'] == pytest.approx(2e-5, abs=1e-6)
+    assert fit['ci95']['a'][0] < -0.05 < fit['ci95']['a'][1]
+    sd_a = np.std(X[~np.isnan(X[:, 0]), 0])
+    assert fit['per_sd']['a'] == pytest.approx(fit['slope']['a'] * sd_a)
+    assert fit['residual_sd'] == pytest.approx(0.01, rel=0.1) and fit['r_squared'] > 0.95
+    # one regressor: the textbook interval
+    one = linear_fit(x1[:, None], y, ['a'])
+    res = y - (one['intercept'] + one['slope']['a'] * x1)
+    half = student_t.ppf(0.975, n - 2) * math.sqrt(res @ res / (n - 2)) / math.sqrt(
+        np.sum((x1 - x1.mean()) ** 2))
+    assert one['ci95']['a'][1] - one['slope']['a'] == pytest.approx(half, rel=1e-9)
+    covered = 0
+    for _ in range(400):
+        xs = rng.uniform(0, 1, 30)
+        ys = 1.0 + 0.5 * xs + rng.normal(0.0, 0.2, 30)
+        lo, hi = linear_fit(xs[:, None], ys, ['x'])['ci95']['x']
+        covered += lo <= 0.5 <= hi
+    assert 0.92 <= covered / 400 <= 0.98, covered
+    assert linear_fit(x1[:3, None], y[:3], ['a']) is None
+
+
 def test_logistic_fit_recovers_a_known_slope():
     """y ~ Bernoulli(logistic(-2 + 1.5 x)), x standard normal: slope 1.5 +- 0.25."""
     rng = np.random.default_rng(3)
@@ -94,7 +132,8 @@ def cli_error(capsys, argv):
 
 
 @pytest.mark.parametrize('name, engine', [('tail_strike', 'batch'),
-                                          ('tail_strike_gusty', 'batch')])
+                                          ('tail_strike_gusty', 'batch'),
+                                          ('tail_strike_sensors', 'batch')])
 def test_shipped_campaigns_load(name, engine):
     """The shipped campaigns: two variants, two techniques, within the envelope."""
     c = load_campaign(name)
@@ -107,6 +146,8 @@ def test_shipped_campaigns_load(name, engine):
 @pytest.mark.parametrize('body, key, words', [
     ('  scenario: normal\n  runz: 5\n', 'campaign', 'runz'),
     ('  scenario: normal\n  runs: 0\n', 'campaign.runs', 'outside [1,'),
+    ('  scenario: normal\n  inputs:\n    theta_bias_deg: {kind: uniform, low: -12.0, '
+     'high: 0.0}\n', 'campaign.inputs.theta_bias_deg', 'outside the envelope [-10, 10]'),
     ('  scenario: normal\n  inputs:\n    mass_kg: {kind: normal, mean: 70000.0, sd: 3000.0}\n',
      'campaign.inputs.mass_kg', 'unbounded'),
     ('  scenario: normal\n  inputs:\n    mass_kg: {kind: uniform, low: 50000.0, high: 79000.0}\n',

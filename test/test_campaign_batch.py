@@ -242,8 +242,8 @@ def test_batch_engine_refuses_what_it_cannot_fly(tmp_path):
     """A base scenario with an actuator jam, or with a direct-law profile: the key is named."""
     from ground_sim.campaign.spec import CampaignError
     from ground_sim.campaign.spec import load_campaign
-    for scenario, words in (('actuator_jam', "'actuator_jam': the batch engine flies engine "
-                                             'cuts only'),
+    for scenario, words in (('actuator_jam', "'actuator_jam': the batch engine flies "
+                                             'engine_cut, sensor_bias, sensor_freeze'),
                             ('dry_rto', "'reject'")):
         path = tmp_path / 'b.yaml'
         path.write_text(f'campaign:\n  scenario: {scenario}\n  engine: batch\n')
@@ -316,6 +316,147 @@ def test_batch_environment_equals_the_harness():
     assert b.reason[2] == 'runway excursion' and 18.0 < b.steps[2] * 1e-3 < 27.0
     # the cut costs distance: 35 ft further down the runway
     assert b.events[1, 3, 1] > b.events[0, 3, 1] + 300.0
+
+
+def test_campaign_sensor_biases_on_the_batch_engine(tmp_path):
+    """
+    theta_bias_deg, q_bias_deg_s and h_gear_bias_ft: a law-input bias from brake release per
+    run; the batch rows equal the harness flight, and the other inputs are drawn as before.
+    """
+    from ground_sim.campaign.runner import batch_rows
+    from ground_sim.campaign.runner import fly_takeoff
+    from ground_sim.campaign.spec import load_campaign
+    from ground_sim.campaign.spec import run_scenario_of
+    from ground_sim.campaign.spec import sample_inputs
+    head = ('campaign:\n  scenario: normal\n  engine: batch\n  runs: 2\n  seed: 11\n'
+            '  inputs:\n    mass_kg: {kind: uniform, low: 60000.0, high: 79016.0}\n')
+    bias = ('    theta_bias_deg: {kind: uniform, low: -3.0, high: -1.0}\n'
+            '    q_bias_deg_s: {kind: fixed, value: 0.5}\n'
+            '    h_gear_bias_ft: {kind: uniform, low: -2.0, high: 2.0}\n')
+    tech = ('  techniques:\n    - name: abusive\n      rotation_rate_deg_s: {kind: fixed, '
+            'value: 6.0}\n      rotation_speed_offset_kt: {kind: fixed, value: -10.0}\n')
+    (tmp_path / 'a.yaml').write_text(head + tech)
+    (tmp_path / 'b.yaml').write_text(head + bias + tech)
+    plain = load_campaign(str(tmp_path / 'a.yaml'))
+    biased = load_campaign(str(tmp_path / 'b.yaml'))
+    for i in range(2):      # the biases are drawn after every earlier input
+        a, b = sample_inputs(plain, i), sample_inputs(biased, i)
+        assert math.isnan(a['theta_bias_deg']) and -3.0 <= b['theta_bias_deg'] <= -1.0
+        assert b['q_bias_deg_s'] == 0.5
+        assert {k: v for k, v in a.items() if not k.endswith(('_deg', '_s', '_ft'))} == \
+            {k: v for k, v in b.items() if not k.endswith(('_deg', '_s', '_ft'))}
+    rows = batch_rows(biased, 0, 2)
+    free = batch_rows(plain, 0, 2)
+    variants = {v.name: v for v in biased.all_variants}
+    for r, f in zip(rows, free):
+        sc = run_scenario_of(biased, sample_inputs(biased, r['run']), variants[r['variant']])
+        assert [e.action.sensor for e in sc.events] == ['theta', 'q', 'h_gear']
+        s = fly_takeoff(sc).summary
+        for key in ('min_tail_clearance_m', 'max_pitch_deg', 'tail_strike', 'liftoff_x_m'):
+            assert r[key] == s[key], key
+        print(r['variant'], r['theta_bias_deg'], r['min_tail_clearance_m'],
+              f['min_tail_clearance_m'])
+        # a pitch attitude read 1-3 deg low: the protected rotation keeps less clearance
+        if r['variant'] == 'protection_on':
+            assert r['min_tail_clearance_m'] < f['min_tail_clearance_m'] - 0.02
+    # more events than the batch engine holds: refused, naming the key
+    from ground_sim.campaign.spec import CampaignError
+    events = ''.join(f'    - {{name: e{k}, trigger: {{kind: time_s, value: {k}.0}}, action: '
+                     '{kind: sensor_bias, sensor: q, bias: 0.1}}\n' for k in range(5))
+    (tmp_path / 'five.yaml').write_text('scenario:\n  events:\n' + events)
+    (tmp_path / 'c.yaml').write_text(head.replace('normal', str(tmp_path / 'five.yaml')) + bias
+                                     + '    engine_failure_probability: 0.5\n' + tech)
+    with pytest.raises(CampaignError) as err:
+        load_campaign(str(tmp_path / 'c.yaml'))
+    assert 'campaign.inputs' in err.value.paths and "events and the 4 this campaign" in str(
+        err.value)
+
+
+def _faulty(events, recognition=0.0):
+    """The normal scenario with these events (and the pilot's recognition time [s])."""
+    from ground_sim.flight.scenario import load_scenario
+    base = load_scenario('normal')
+    return replace(base, events=tuple(events),
+                   pilot=replace(base.pilot, recognition_s=recognition))
+
+
+def _harness(ac, sc, cfg, lateral, rate, target, full_aft=False):
+    from ground_sim.flight.environment import Environment
+    from ground_sim.flight.environment import pack_options
+    sim = rest_simulator(ac, **pack_options(sc))
+    res = run_takeoff(ac, rotation_rate=rate, target_pitch=target, sim=sim,
+                      law=PitchLaw(cfg, TailGeometry.from_aircraft(ac)), t_max=80.0,
+                      environment=Environment(sc, ac.geometry.b), lateral=lateral,
+                      full_aft=full_aft)
+    return sim, res
+
+
+def test_batch_events_equal_the_harness():
+    """
+    Sensor faults of the law's inputs and engine cuts on every trigger kind: a -2 deg pitch
+    bias during a full-aft rotation (scenario sensor_bias), a q bias and an h_gear freeze
+    chained with ``after`` and delays, a bias then a freeze of the same sensor, a cut at a
+    distance with a delay and the pilot's recognition time: each batch row equals
+    run_takeoff with the scenario's Environment bit for bit.
+    """
+    from ground_sim.flight.environment import scenario_aircraft
+    from ground_sim.flight.scenario import Action
+    from ground_sim.flight.scenario import Event
+    from ground_sim.flight.scenario import load_scenario
+    from ground_sim.flight.scenario import Trigger
+    from ground_sim.flight.scenario_run import scenario_profile
+    bias = load_scenario('sensor_bias')
+    scs = [
+        bias,
+        _faulty([Event('q', Trigger('pitch_deg', 1.0, delay_s=0.3),
+                       Action('sensor_bias', sensor='q', bias=1.5)),
+                 Event('radalt', Trigger('after', event='q', delay_s=0.5),
+                       Action('sensor_freeze', sensor='h_gear')),
+                 Event('late', Trigger('ground_speed_kt', 60.0),
+                       Action('sensor_bias', sensor='h_gear', bias=3.0))]),
+        # listed freeze first, fired bias first: the freeze holds the biased reading
+        _faulty([Event('freeze', Trigger('pitch_deg', 5.0),
+                       Action('sensor_freeze', sensor='theta')),
+                 Event('bias', Trigger('time_s', 0.0),
+                       Action('sensor_bias', sensor='theta', bias=1.0))]),
+        _faulty([Event('cut', Trigger('distance_m', 900.0, delay_s=0.4),
+                       Action('engine_cut', engine='right', thrust_loss=0.7))],
+                recognition=1.5),
+        _faulty([]),
+        _faulty([]),
+        _faulty([Event('cut', Trigger('distance_m', 900.0, delay_s=0.4),
+                       Action('engine_cut', engine='right', thrust_loss=0.7))]),
+    ]
+    ac = scenario_aircraft(scs[0])
+    cfg = load_pitch_law_config(aircraft=ac)
+    lat = scenario_profile(scs[3]).lateral
+    lats = [None, None, None, lat, None, None, lat]
+    full = [True, False, True, False, False, True, False]
+    b = fly_batch([ac] * 7, 2.5 * DEG, 12.0 * DEG, cfg, environment=scs, lateral=lats,
+                  record_every=10, t_max=80.0, full_aft=full)
+    col = {n: i for i, n in enumerate(RECORD)}
+    results = []
+    for i, sc in enumerate(scs):
+        sim, res = _harness(ac, sc, cfg, lats[i], 2.5 * DEG, 12.0 * DEG, full_aft=full[i])
+        results.append(res)
+        assert b.event_dict(i) == res.events, i
+        assert np.array_equal(b.xs[i], sim._xs) and np.array_equal(b.y[i], sim._y), i
+        assert b.steps[i] == round(sim.t / sim.dt)
+        n = int(np.sum(~np.isnan(b.record[i, :, 0])))
+        for name in RECORD:
+            assert np.array_equal(b.record[i, :n, col[name]], res.history[name][:n]), name
+    assert b.reason == ['screen_35ft'] * 7
+    clear, x35, psi = b.extremes[:, 1], b.events[:, 3, 1], b.extremes[:, 3] / DEG
+    print('min tail clearance [m]', np.round(clear, 3), 'screen x [m]', np.round(x35, 1),
+          'max |psi| [deg]', np.round(psi, 3))
+    # the faults act (measured): the -2 deg pitch bias costs the protected full-aft rotation
+    # 0.18 m of its 0.36 m tail clearance; a +1 deg bias frozen at a 5 deg reading 0.14 m
+    assert 0.12 < clear[5] - clear[0] < 0.25 and 0.08 < clear[5] - clear[2] < 0.2
+    # a q bias of +1.5 deg/s: the SAS holds the rotation back, 35 ft 297 m further
+    assert 200.0 < x35[1] - x35[4] < 400.0 and clear[1] > clear[4] + 0.1
+    # the 70 % cut at 900 m: 35 ft 395 m further; 1.5 s of recognition (pedals held) lets
+    # the heading go 1.53 deg off instead of 1.03 deg
+    assert 300.0 < x35[3] - x35[4] < 500.0 and 1.3 < psi[3] / psi[6] < 1.8
 
 
 def test_batch_campaign_on_dask_equals_in_process(tmp_path):

@@ -501,7 +501,7 @@ class _Tty(io.StringIO):
 
 
 def test_progress_line_carriage_returns_only_on_a_terminal():
-    from ground_sim.nodes.bringup import ProgressLine
+    from ground_sim.runtime.progress import ProgressLine
     pipe = io.StringIO()
     line = ProgressLine(pipe)
     line.write('  one')
@@ -514,6 +514,20 @@ def test_progress_line_carriage_returns_only_on_a_terminal():
     line.write('  two')
     line.end()
     assert tty.getvalue() == '\r  longer one\r  two' + ' ' * 7 + '\n'
+    # the campaign's progress bar: one line per chunk off a terminal, ended at the last
+    from ground_sim.campaign.runner import Progress
+    pipe = io.StringIO()
+    bar = Progress(4, stream=pipe, width=4)
+    bar.update(2)
+    bar.update(2)
+    lines = pipe.getvalue().split('\n')
+    assert '\r' not in pipe.getvalue() and len(lines) == 3 and lines[-1] == ''
+    assert lines[0].startswith('  [##  ] 2/4 runs,') and lines[1].startswith('  [####] 4/4 runs,')
+    tty = _Tty()
+    bar = Progress(2, stream=tty, width=2)
+    bar.update(1)
+    bar.update(1)
+    assert tty.getvalue().startswith('\r  [#') and tty.getvalue().endswith(' s\n')
 
 
 def test_up_refuses_a_bad_port():

@@ -12,8 +12,11 @@ every physics step (one tick per step)
    calibrated airspeed reaches V_R, then :func:`ground_sim.pilots.scripted.fbw_stick`);
 3. the pitch law (:meth:`ground_sim.fcs.control_laws.PitchLaw.step`: pitch-rate command,
    SAS, tail-strike protection, weight-on-wheels modes with debounce, anti-windup) at its
-   own rate, its elevator held between periods;
-4. the end tests (35 ft, time limit), then one RK4 step of the compiled kernel
+   own rate, on its inputs after the sensor faults, its elevator held between periods;
+4. with a scenario (``environment=``) the :class:`ground_sim.flight.environment.Environment`
+   update: the events (triggers, delays, engine cuts, sensor faults, the pilot's recognition
+   time after a cut) and the air (wind, shear, turbulence, gusts);
+5. the end tests (35 ft, time limit), then one RK4 step of the compiled kernel
    (:func:`ground_sim.model.equations_of_motion.model`, with the actuators, engines and gear)
    and the simulator's termination rules (non-finite state: the step is undone; runway
    excursion).
@@ -59,6 +62,7 @@ from ground_sim.state import N_U
 from ground_sim.state import U
 from ground_sim.state import X
 from ground_sim.state import Y
+from ground_sim.units import DEG
 from ground_sim.units import FT
 from ground_sim.units import KT
 
@@ -85,28 +89,53 @@ REASONS = ('', 'screen_35ft', 'time limit', 'non-finite state', 'runway excursio
 #: channels recorded every ``record_every`` steps (harness names)
 RECORD = ('t', 'x_e', 'theta', 'q', 'v_cal', 'h_gear', 'tail_clearance', 'delta_e_cmd')
 
-#: the environment of a row (:func:`env_array`): wind, shear, turbulence, engine cut, gusts
+#: the environment of a row (:func:`env_array`): wind, shear, turbulence, the number of
+#: events and the pilot's recognition time [s], the gusts, the noise row; then
+#: :data:`MAX_GUSTS` gusts and :data:`MAX_EVENTS` events
 ENV = ('active', 'wind_mps', 'shear', 'z0_m', 'dir_n', 'dir_e', 'dir_d', 'turbulence',
        'w20_mps', 'span_m') + tuple(f'tau_{a}{k}' for a in 'uvw' for k in range(3)) \
     + tuple(f'weight_{a}{k}' for a in 'uvw' for k in range(3)) \
-    + ('cut', 'cut_cas_kt', 'cut_left', 'cut_loss', 'gusts', 'noise_row')
+    + ('events', 'recognition_s', 'gusts', 'noise_row')
 MAX_GUSTS = 4
 #: fields of each gust after :data:`ENV`
 GUST = ('start_s', 'length_m', 'amplitude_mps', 'ramp', 'vertical', 'dir_n', 'dir_e', 'dir_d')
-N_ENV = len(ENV) + MAX_GUSTS * len(GUST)
+MAX_EVENTS = 8
+#: fields of each event after the gusts: the trigger (index in :data:`TRIGGER_KINDS`), its
+#: value (the scenario's unit: s, kt, kt, ft, deg, m), the source event (trigger ``after``),
+#: the delay [s]; the action (index in :data:`EVENT_ACTIONS`), its target (engine: 1 left,
+#: 0 right; sensor: index in :data:`SENSOR_NAMES`) and amount (engine: the thrust lost;
+#: sensor_bias: the bias in SI, rad, rad/s or m)
+EVENT = ('trigger', 'value', 'source', 'delay_s', 'action', 'target', 'amount')
+TRIGGER_KINDS = ('time_s', 'cas_kt', 'ground_speed_kt', 'height_ft', 'pitch_deg', 'distance_m',
+                 'after')
+#: the scenario actions the batch engine flies
+EVENT_ACTIONS = ('engine_cut', 'sensor_bias', 'sensor_freeze')
+SENSOR_NAMES = ('theta', 'q', 'h_gear')
+_SENSOR_SCALE = (DEG, DEG, FT)      # the scenario's bias units: deg, deg/s, ft
+N_ENV = len(ENV) + MAX_GUSTS * len(GUST) + MAX_EVENTS * len(EVENT)
 (E_ON, E_WIND, E_SHEAR, E_Z0, E_DIR, _, _, E_TURB, E_W20, E_SPAN) = range(10)
 E_TAU = 10
 E_WEIGHT = 19
-E_CUT, E_CUT_CAS, E_CUT_LEFT, E_CUT_LOSS, E_NGUST, E_NOISE = range(28, 34)
+E_NEV, E_REC, E_NGUST, E_NOISE = range(28, 32)
 E_GUST = len(ENV)
-#: the environment's running state: t_last (NaN: none yet), air distance [m], cut fired,
-#: the noise row, gust starts [m of air distance] (NaN: not yet), turbulence filters and
-#: gusts (model.wind.turbulence_step)
-ES_TLAST, ES_DIST, ES_FIRED, ES_NOISE = range(4)
+E_EVENT = E_GUST + MAX_GUSTS * len(GUST)
+(V_TRIG, V_VALUE, V_SRC, V_DELAY, V_ACTION, V_TARGET, V_AMOUNT) = range(len(EVENT))
+#: the environment's running state: t_last (NaN: none yet), air distance [m], events fired
+#: so far, the noise row, gust starts [m of air distance] (NaN: not yet), turbulence filters
+#: and gusts (model.wind.turbulence_step), the aileron and rudder commands at the start of
+#: the step [rad]; then per event :data:`EVENT_STATE`
+ES_TLAST, ES_DIST, ES_NFIRED, ES_NOISE = range(4)
 ES_GUST = 4
 ES_Z = ES_GUST + MAX_GUSTS
 ES_OUT = ES_Z + N_TURB_STATE
-N_ENV_STATE = ES_OUT + 6
+ES_PREV = ES_OUT + 6
+ES_EVENT = ES_PREV + 2
+#: an event's state: fired, the time its action is due [s], applied, its rank in firing
+#: order, the sensor value it holds (sensor_freeze; NaN: none yet), the aileron and rudder
+#: held during the pilot's recognition (engine_cut; NaN: none yet)
+EVENT_STATE = ('fired', 't_due', 'applied', 'rank', 'held', 'held_a', 'held_r')
+(F_FIRED, F_DUE, F_APPLIED, F_RANK, F_HELD, F_HELD_A, F_HELD_R) = range(len(EVENT_STATE))
+N_ENV_STATE = ES_EVENT + MAX_EVENTS * len(EVENT_STATE)
 
 #: the lateral pilot of a row (:func:`ground_sim.pilots.scripted.lateral_demand`'s gains,
 #: then the aileron and rudder limits [rad]); ``on`` 0: no wheel and pedals
@@ -343,11 +372,11 @@ _gust_shape = _njit(gust_shape)
 @_njit
 def _env_update(t, xs, y, P, ep, es, xi):
     """
-    :meth:`ground_sim.flight.environment.Environment.update`, compiled, for what a campaign
-    varies: the engine cut at a CAS, the mean wind with its shear, Dryden/von Karman
-    turbulence (``xi``: this row's noise, 4 per update) and the discrete gusts, written into
-    ``P`` like :meth:`Simulator.set_air`. Returns True when ``P`` changed (the air or a
-    failure): the next RK4 step then evaluates its first stage again.
+    :meth:`ground_sim.flight.environment.Environment.update`, compiled: the events
+    (:func:`_env_events`), the mean wind with its shear, Dryden/von Karman turbulence
+    (``xi``: this row's noise, 4 per update) and the discrete gusts, written into ``P`` like
+    :meth:`Simulator.set_air`. Returns True when ``P`` changed (the air or a failure): the
+    next RK4 step then evaluates its first stage again.
 
     """
     if math.isnan(es[ES_TLAST]):
@@ -355,15 +384,7 @@ def _env_update(t, xs, y, P, ep, es, xi):
     else:
         dt = t - es[ES_TLAST]
     es[ES_TLAST] = t
-    # triggers and actions (Environment._triggers, _apply): the campaign's engine cut
-    cut = False
-    if ep[E_CUT] != 0.0 and es[ES_FIRED] == 0.0 and y[_V_CAL] / KT >= ep[E_CUT_CAS]:
-        es[ES_FIRED] = 1.0
-        cut = True
-        if ep[E_CUT_LEFT] != 0.0:
-            P[P_FAIL_L] = ep[E_CUT_LOSS]
-        else:
-            P[P_FAIL_R] = ep[E_CUT_LOSS]
+    cut = _env_events(t, xs, y, P, ep, es)
     # the air (Environment._air)
     h = max(y[_H_CG], 0.0)
     speed = ep[E_WIND]
@@ -419,6 +440,116 @@ def _env_update(t, xs, y, P, ep, es, xi):
     P[P_GUST_Q] = gq
     P[P_GUST_R] = gr
     return changed
+
+
+@_njit
+def _trigger_value(kind, t, xs, y):
+    """Environment._value: the quantity of a trigger kind (scenario units: s, kt, ft, deg, m)."""
+    if kind == 0:
+        return t
+    if kind == 1:
+        return y[_V_CAL] / KT
+    if kind == 2:
+        return y[_GS] / KT
+    if kind == 3:
+        return y[_H_GEAR] / FT
+    if kind == 4:
+        return xs[_THETA] / DEG
+    return xs[_X_E]
+
+
+@_njit
+def _env_events(t, xs, y, P, ep, es):
+    """
+    Environment._triggers then _apply: fire the events whose trigger is met (in the file's
+    order, each once) and apply the actions due (in firing order). Returns True when an
+    engine cut changed ``P``.
+
+    """
+    n_ev = int(ep[E_NEV])
+    for k in range(n_ev):
+        v = E_EVENT + k * len(EVENT)
+        f = ES_EVENT + k * len(EVENT_STATE)
+        if es[f + F_FIRED] != 0.0:
+            continue
+        kind = int(ep[v + V_TRIG])
+        if kind == 6:       # after: the source's action is due
+            g = ES_EVENT + int(ep[v + V_SRC]) * len(EVENT_STATE)
+            met = es[g + F_FIRED] != 0.0 and t >= es[g + F_DUE]
+        else:
+            met = _trigger_value(kind, t, xs, y) >= ep[v + V_VALUE]
+        if met:
+            es[f + F_FIRED] = 1.0
+            es[f + F_DUE] = t + ep[v + V_DELAY]
+            es[f + F_RANK] = es[ES_NFIRED]
+            es[ES_NFIRED] += 1.0
+    cut = False
+    for r in range(int(es[ES_NFIRED])):
+        for k in range(n_ev):
+            f = ES_EVENT + k * len(EVENT_STATE)
+            if es[f + F_FIRED] == 0.0 or es[f + F_RANK] != r:
+                continue
+            if es[f + F_APPLIED] == 0.0 and t >= es[f + F_DUE]:
+                es[f + F_APPLIED] = 1.0
+                v = E_EVENT + k * len(EVENT)
+                if ep[v + V_ACTION] == 0.0:     # engine_cut
+                    cut = True
+                    if ep[v + V_TARGET] != 0.0:
+                        P[P_FAIL_L] = ep[v + V_AMOUNT]
+                    else:
+                        P[P_FAIL_R] = ep[v + V_AMOUNT]
+    return cut
+
+
+@_njit
+def _env_command(t, u, ep, es):
+    """
+    Environment.command for the batch's actions: during the pilot's recognition time after
+    an engine cut the wheel and pedals stay where they were (the command of the step
+    before, ``es[ES_PREV:]``; at the first step this one).
+
+    """
+    rec = ep[E_REC]
+    for r in range(int(es[ES_NFIRED])):
+        for k in range(int(ep[E_NEV])):
+            f = ES_EVENT + k * len(EVENT_STATE)
+            if es[f + F_FIRED] == 0.0 or es[f + F_RANK] != r or es[f + F_APPLIED] == 0.0:
+                continue
+            if ep[E_EVENT + k * len(EVENT) + V_ACTION] != 0.0:
+                continue
+            if t < es[f + F_DUE] + rec:
+                if math.isnan(es[f + F_HELD_A]):
+                    first = math.isnan(es[ES_PREV])     # no step before: this command
+                    es[f + F_HELD_A] = u[_DA] if first else es[ES_PREV]
+                    es[f + F_HELD_R] = u[_DR] if first else es[ES_PREV + 1]
+                u[_DR] = es[f + F_HELD_R]
+                u[_DA] = es[f + F_HELD_A]
+
+
+@_njit
+def _measure(xs, y, ep, es, out):
+    """
+    Environment.measurements: the law's theta [rad], q [rad/s] and h_gear [m] into ``out``
+    after the sensor faults applied (in firing order; a freeze holds the value it reads first).
+
+    """
+    out[0] = xs[_THETA]
+    out[1] = xs[_Q]
+    out[2] = y[_H_GEAR]
+    for r in range(int(es[ES_NFIRED])):
+        for k in range(int(ep[E_NEV])):
+            f = ES_EVENT + k * len(EVENT_STATE)
+            if es[f + F_FIRED] == 0.0 or es[f + F_RANK] != r or es[f + F_APPLIED] == 0.0:
+                continue
+            v = E_EVENT + k * len(EVENT)
+            action = ep[v + V_ACTION]
+            j = int(ep[v + V_TARGET])
+            if action == 1.0:           # sensor_bias
+                out[j] += ep[v + V_AMOUNT]
+            elif action == 2.0:         # sensor_freeze
+                if math.isnan(es[f + F_HELD]):
+                    es[f + F_HELD] = out[j]
+                out[j] = es[f + F_HELD]
 
 
 # ------------------------------------------------------------------------------ the loop
@@ -477,13 +608,14 @@ def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dc
     """
     n_ls = len(LAW_STATE)
     n_lo = len(LAW_OUT)
-    work = np.empty(5 * N_XS + 15)
+    work = np.empty(5 * N_XS + 18)
     # borrowed views: no reference counting in the loop (ground_sim.model._jit.borrow)
     wk = borrow(work)
     k2, k3, k4 = wk[0:N_XS], wk[N_XS:2 * N_XS], wk[2 * N_XS:3 * N_XS]
     tmp, before = wk[3 * N_XS:4 * N_XS], wk[4 * N_XS:5 * N_XS]
     c = wk[5 * N_XS:5 * N_XS + 9].reshape((3, 3))
     fm = wk[5 * N_XS + 9:5 * N_XS + 15]
+    meas = wk[5 * N_XS + 15:5 * N_XS + 18]
     xs, y, wr, u, P, G = borrow(xs_a[i]), borrow(y_a[i]), borrow(wr_a[i]), borrow(u_a[i]), \
         borrow(P_a[i]), borrow(G_a[i])
     khb, kval, atab, dcl, dcm = borrow(khb_a[i]), borrow(kval_a[i]), borrow(atab_a[i]), \
@@ -528,6 +660,9 @@ def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dc
     while True:
         t = 0.0 + n * dt
         if not skip:
+            # the command of the step before (Environment._last_cmd; none at the first)
+            es[ES_PREV] = u[_DA] if n > 0 else math.nan
+            es[ES_PREV + 1] = u[_DR] if n > 0 else math.nan
             _detect(t, xs, y, v_r, half_width, screen, ev, ex, flags)
             # the FBW stick pilot (FbwStickPilot.act)
             if math.isnan(sc[6]) and y[_V_CAL] >= v_r:
@@ -543,8 +678,14 @@ def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dc
                 wow_n = y[_W_NOSE] > _WOW
                 wow_m = y[_W_LEFT] > _WOW or y[_W_RIGHT] > _WOW
                 stroke = 0.5 * (y[_S_LEFT] + y[_S_RIGHT])
-                law_step(lc, ls, stick, xs[_Q], xs[_THETA], wow_n, wow_m, stroke, main_load,
-                         y[_H_GEAR], lo)
+                if env:
+                    _measure(xs, y, ep, es, meas)
+                else:
+                    meas[0] = xs[_THETA]
+                    meas[1] = xs[_Q]
+                    meas[2] = y[_H_GEAR]
+                law_step(lc, ls, stick, meas[1], meas[0], wow_n, wow_m, stroke, main_load,
+                         meas[2], lo)
                 if shared:
                     shared = False
                     sc[0] = 1.0 if rotating else 0.0
@@ -556,8 +697,8 @@ def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dc
                         sk = st_a[j]
                         if sk[ST_SC + 5] >= 0.0:
                             continue            # forked earlier
-                        law_step(lc_a[j], sk[ST_LS:ST_LS + n_ls], stick, xs[_Q], xs[_THETA],
-                                 wow_n, wow_m, stroke, main_load, y[_H_GEAR],
+                        law_step(lc_a[j], sk[ST_LS:ST_LS + n_ls], stick, meas[1], meas[0],
+                                 wow_n, wow_m, stroke, main_load, meas[2],
                                  sk[ST_LO:ST_LO + n_lo])
                         if _same(sk[ST_LS:ST_LO + n_lo], st[ST_LS:ST_LO + n_lo]):
                             shared = True       # still the same flight
@@ -573,8 +714,10 @@ def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dc
                 if lo[5] != 0.0:
                     protection = True
         skip = False
-        if env and _env_update(t, xs, y, P, ep, es, xi):
-            k1_valid = False
+        if env:
+            if _env_update(t, xs, y, P, ep, es, xi):
+                k1_valid = False
+            _env_command(t, u, ep, es)
         if record_every > 0 and n % record_every == 0 and n_rec < rec.shape[0]:
             rec[n_rec, 0] = t
             rec[n_rec, 1] = xs[_X_E]
@@ -703,27 +846,23 @@ def environment_problems(scenario):
     What of a scenario's environment the batch engine cannot fly: ``(key path, why)`` pairs.
 
     The batch engine flies the wind (mean, shear, turbulence, discrete gusts), the runway
-    condition, the airport and one engine cut at a calibrated airspeed (``trigger: {kind:
-    cas_kt}`` without delay); the other events (rejects, actuator and sensor faults, brake
-    failures, set inputs) need the harness (``engine: harness``).
+    condition, the airport and up to :data:`MAX_EVENTS` events of the kinds
+    :data:`EVENT_ACTIONS` (engine cuts with the pilot's recognition time, sensor biases and
+    freezes of the law's inputs) on every trigger (a quantity, a delay, ``after`` another
+    event); the other actions (rejects, actuator faults, brake failures, set inputs) need
+    the harness (``engine: harness``).
 
     """
     w = scenario.wind
     if len(w.gusts) > MAX_GUSTS:
         yield 'scenario.wind.gusts', f'the batch engine flies at most {MAX_GUSTS} gusts'
-    cuts = 0
+    if len(scenario.events) > MAX_EVENTS:
+        yield 'scenario.events', f'the batch engine flies at most {MAX_EVENTS} events'
     for i, ev in enumerate(scenario.events):
-        key = f'scenario.events[{i}]'
-        if ev.action.kind != 'engine_cut':
-            yield f'{key}.action.kind', (f'{ev.action.kind!r}: the batch engine flies engine '
-                                         'cuts only (engine: harness flies every event)')
-        elif ev.trigger.kind != 'cas_kt' or ev.trigger.delay_s != 0.0:
-            yield f'{key}.trigger', ('the batch engine cuts an engine at a calibrated airspeed '
-                                     '(kind cas_kt, no delay)')
-        else:
-            cuts += 1
-    if cuts > 1:
-        yield 'scenario.events', 'the batch engine flies one engine cut'
+        if ev.action.kind not in EVENT_ACTIONS:
+            yield f'scenario.events[{i}].action.kind', (
+                f'{ev.action.kind!r}: the batch engine flies {", ".join(EVENT_ACTIONS)} '
+                '(engine: harness flies every event)')
 
 
 def env_array(scenario, span):
@@ -758,11 +897,24 @@ def env_array(scenario, span):
         ep[E_SPAN] = turb.span
         ep[E_TAU:E_TAU + 9] = turb.taus.ravel()
         ep[E_WEIGHT:E_WEIGHT + 9] = turb.weights.ravel()
-    for ev in scenario.events:
-        ep[E_CUT] = 1.0
-        ep[E_CUT_CAS] = ev.trigger.value
-        ep[E_CUT_LEFT] = 1.0 if ev.action.engine == 'left' else 0.0
-        ep[E_CUT_LOSS] = ev.action.thrust_loss
+    names = [ev.name for ev in scenario.events]
+    ep[E_NEV] = len(scenario.events)
+    ep[E_REC] = scenario.pilot.recognition_s
+    for k, ev in enumerate(scenario.events):
+        tr, a = ev.trigger, ev.action
+        v = E_EVENT + k * len(EVENT)
+        ep[v + V_TRIG] = TRIGGER_KINDS.index(tr.kind)
+        ep[v + V_VALUE] = tr.value
+        ep[v + V_SRC] = names.index(tr.event) if tr.kind == 'after' else -1.0
+        ep[v + V_DELAY] = tr.delay_s
+        ep[v + V_ACTION] = EVENT_ACTIONS.index(a.kind)
+        if a.kind == 'engine_cut':
+            ep[v + V_TARGET] = 1.0 if a.engine == 'left' else 0.0
+            ep[v + V_AMOUNT] = a.thrust_loss
+        else:
+            j = SENSOR_NAMES.index(a.sensor)
+            ep[v + V_TARGET] = j
+            ep[v + V_AMOUNT] = a.bias * _SENSOR_SCALE[j] if a.kind == 'sensor_bias' else 0.0
     ep[E_NGUST] = len(w.gusts)
     for i, (g, d) in enumerate(zip(w.gusts, env.gust_directions)):
         o = E_GUST + i * len(GUST)
@@ -822,8 +974,9 @@ def fly_batch(aircraft, rotation_rate, target_pitch, law_config, vr=None, full_a
         Fly each row in its scenario's environment, as :func:`run_takeoff` with
         ``environment=Environment(scenario, span)`` and the simulator packed with the
         scenario's airport (:func:`ground_sim.flight.environment.pack_options`): its runway,
-        wind, shear, turbulence, gusts and engine cut (:func:`environment_problems` lists
-        what it cannot fly). The aircraft stays the ``aircraft`` argument.
+        wind, shear, turbulence, gusts and events (engine cuts, sensor faults;
+        :func:`environment_problems` lists what it cannot fly). The aircraft stays the
+        ``aircraft`` argument.
     lateral : LateralGains or sequence of N (None entries: none), optional
         The pilot's wheel and pedals (:class:`ground_sim.flight.harness.FbwStickPilot`
         ``lateral``).
@@ -909,6 +1062,9 @@ def fly_batch(aircraft, rotation_rate, target_pitch, law_config, vr=None, full_a
     es = np.zeros((n, N_ENV_STATE))
     es[:, ES_TLAST] = math.nan
     es[:, ES_GUST:ES_GUST + MAX_GUSTS] = math.nan
+    for k in range(MAX_EVENTS):
+        f = ES_EVENT + k * len(EVENT_STATE)
+        es[:, f + F_HELD:f + F_HELD_R + 1] = math.nan
     turbs = [None] * n
     for i, sc in enumerate(scs):
         if sc is not None:

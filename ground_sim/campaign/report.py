@@ -7,7 +7,8 @@ P(tail strike) with its 95 % Wilson interval (:func:`ground_sim.campaign.stats.w
 each variant against the first (the reference) the paired difference with Newcombe's
 interval and the paired distance penalty (35 ft screen distance, mean with its interval);
 the sensitivity of the risk to each input (quantile-binned rates and a logistic fit on
-standardised inputs); the lift-off pitch distribution (mean, sd, skewness, excess
+standardised inputs) and of the minimum tail clearance (a linear fit, m per unit of each
+input, with t intervals); the lift-off pitch distribution (mean, sd, skewness, excess
 kurtosis). The top-level ``p_tail_strike`` and ``ci95`` are the reference variant's.
 
 :func:`plot_campaign` writes PNGs: risk against rotation rate and CG, histograms of lift-off
@@ -25,6 +26,7 @@ import numpy as np
 
 from ground_sim.campaign.spec import INPUTS
 from ground_sim.campaign.stats import binned_rates
+from ground_sim.campaign.stats import linear_fit
 from ground_sim.campaign.stats import logistic_fit
 from ground_sim.campaign.stats import mean_interval
 from ground_sim.campaign.stats import paired_difference
@@ -128,13 +130,19 @@ def summarize(camp, table, info=None):
 
 
 def sensitivity(r, bins=5):
-    """Binned tail-strike rates and a logistic fit over the varied inputs of one variant."""
+    """
+    Over the varied inputs of one variant: binned tail-strike rates, a logistic fit of the
+    strikes, and a linear fit of the minimum tail clearance [m per unit of each input]
+    (``tail_clearance``; the strikes of a protected law are often too rare to fit).
+    """
     names = [n for n in INPUTS + EXTRA_SENSITIVITY if n in r
              and np.all(np.isfinite(r[n].astype(float))) and np.std(r[n].astype(float)) > 0]
     y = r['tail_strike'].astype(bool)
     out = {'binned': {n: binned_rates(r[n], y, bins) for n in names}}
-    out['logistic'] = (logistic_fit(np.column_stack([r[n].astype(float) for n in names]),
-                                    y, names) if names else None)
+    X = np.column_stack([r[n].astype(float) for n in names]) if names else None
+    out['logistic'] = logistic_fit(X, y, names) if names else None
+    out['tail_clearance'] = (linear_fit(X, r['min_tail_clearance_m'].astype(float), names)
+                             if names and 'min_tail_clearance_m' in r else None)
     return out
 
 

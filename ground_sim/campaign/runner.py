@@ -273,12 +273,17 @@ def _write_table(table, path):
 
 
 class Progress:
-    """A text progress bar on a stream (stderr): chunks and runs done, runs/s, ETA."""
+    """
+    A text progress bar on a stream (stderr): runs done, runs/s, ETA; rewritten in place on
+    a terminal, one line per update otherwise (:class:`ground_sim.runtime.progress.ProgressLine`).
+    """
 
     def __init__(self, total, stream=None, width=30):
+        from ground_sim.runtime.progress import ProgressLine
         self.total = int(total)
         self.done = 0
         self.stream = sys.stderr if stream is None else stream
+        self.line = ProgressLine(self.stream)
         self.width = width
         self.t0 = time.perf_counter()
 
@@ -290,11 +295,10 @@ class Progress:
         rate = self.done / el if el > 0 else 0.0
         eta = (self.total - self.done) / rate if rate > 0 else math.inf
         bar = '#' * int(round(f * self.width))
-        self.stream.write(f'\r  [{bar:<{self.width}}] {self.done}/{self.total} runs, '
-                          f'{rate:.2f} runs/s, ETA {eta:.0f} s ')
+        self.line.write(f'  [{bar:<{self.width}}] {self.done}/{self.total} runs, '
+                        f'{rate:.2f} runs/s, ETA {eta:.0f} s')
         if self.done >= self.total:
-            self.stream.write('\n')
-        self.stream.flush()
+            self.line.end()
 
 
 def start_client(workers=None, scheduler=None, silence=True):

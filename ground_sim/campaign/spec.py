@@ -76,12 +76,15 @@ TRIM_CARD_CGS = 6           # CG points of the batch engine's trim card
 INPUTS = ('mass_kg', 'cg_mac_pct', 'thrust_rating', 'rotation_speed_offset_kt',
           'rotation_rate_deg_s', 'target_pitch_deg', 'reaction_delay_s', 'wind_speed_kt',
           'wind_from_deg', 'turbulence_w20_kt', 'gust_amplitude_kt', 'gust_start_s',
-          'engine_failure_cas_kt', 'rotation_delay_s')
+          'engine_failure_cas_kt', 'rotation_delay_s', 'theta_bias_deg', 'q_bias_deg_s',
+          'h_gear_bias_ft')
+#: the sensor-bias inputs: input -> the control-law input it biases from brake release
+SENSOR_BIAS_INPUTS = {'theta_bias_deg': 'theta', 'q_bias_deg_s': 'q', 'h_gear_bias_ft': 'h_gear'}
 #: the technique inputs (drawn from the chosen technique's distributions)
 TECHNIQUE_INPUTS = ('rotation_speed_offset_kt', 'rotation_rate_deg_s', 'target_pitch_deg',
                     'rotation_delay_s')
 #: slots drawn after the turbulence seed (inputs added later: the draws before them stay)
-EXTRA_SLOTS = ('rotation_delay_s',)
+EXTRA_SLOTS = ('rotation_delay_s', 'theta_bias_deg', 'q_bias_deg_s', 'h_gear_bias_ft')
 #: standard-normal slots of a run: the inputs, then the technique, runway and failure picks
 SLOTS = tuple(n for n in INPUTS if n not in EXTRA_SLOTS) + ('technique_pick', 'runway_pick',
                                                             'failure_pick')
@@ -250,6 +253,12 @@ class Inputs(_Checked):
     engine_failure_cas_kt: typing.Optional[Distribution] = _dist('engine cut at this CAS '
                                                                  '[kt]')
     engine_failure_engine: str = spec('left', choices=('left', 'right'), doc='which engine')
+    theta_bias_deg: typing.Optional[Distribution] = _dist('bias of the pitch attitude the '
+                                                          'control law reads [deg]')
+    q_bias_deg_s: typing.Optional[Distribution] = _dist('bias of the pitch rate the law '
+                                                        'reads [deg/s]')
+    h_gear_bias_ft: typing.Optional[Distribution] = _dist('bias of the wheel height the law '
+                                                          'reads [ft]')
 
 
 @dataclass(frozen=True)
@@ -333,7 +342,8 @@ def input_ranges(aircraft_mass):
          'turbulence_w20_kt': _scenario_range(Turbulence, 'w20_kt'),
          'gust_amplitude_kt': _scenario_range(Gust, 'amplitude_kt'),
          'gust_start_s': _scenario_range(Gust, 'start_s'),
-         'engine_failure_cas_kt': (30.0, 250.0)}
+         'engine_failure_cas_kt': (30.0, 250.0), 'theta_bias_deg': (-10.0, 10.0),
+         'q_bias_deg_s': (-10.0, 10.0), 'h_gear_bias_ft': (-50.0, 50.0)}
     for name in TECHNIQUE_INPUTS:
         r[name] = _scenario_range(Pilot, name)
     return r
@@ -427,9 +437,17 @@ def load_campaign(path, runs=None):
 def batch_problems(camp, base):
     """Why the batch engine cannot fly this campaign: ``(key path, message)`` pairs."""
     from ground_sim.campaign.batch import environment_problems
+    from ground_sim.campaign.batch import MAX_EVENTS
     from ground_sim.pilots.profile import load_profile
     for key, why in environment_problems(base):
         yield 'campaign.scenario', f'{key}: {why}'
+    inp = camp.inputs
+    added = (inp.engine_failure_probability > 0.0) + sum(
+        getattr(inp, n) is not None for n in SENSOR_BIAS_INPUTS)
+    if len(base.events) + added > MAX_EVENTS:
+        yield 'campaign.inputs', (f'the base scenario\'s {len(base.events)} events and the '
+                                  f'{added} this campaign adds exceed the batch engine\'s '
+                                  f'{MAX_EVENTS}')
     if load_profile(base.pilot.profile).control != 'fbw':
         yield 'campaign.scenario', 'its pilot profile: the batch engine flies a FBW profile'
 
@@ -578,6 +596,10 @@ def run_scenario_of(camp, inputs, variant):
             events = events + (Event('campaign_engine_cut', Trigger(
                 'cas_kt', 120.0 if math.isnan(cas) else cas), Action(
                 'engine_cut', engine=camp.inputs.engine_failure_engine)),)
+        for name, sensor in SENSOR_BIAS_INPUTS.items():     # from brake release on
+            if not math.isnan(g(name)):
+                events = events + (Event(f'campaign_{sensor}_bias', Trigger('time_s', 0.0),
+                                         Action('sensor_bias', sensor=sensor, bias=g(name))),)
         law = replace(sc.control_law, protection=variant.protection, sas=variant.sas,
                       gains=variant.gains or sc.control_law.gains)
         out = replace(sc, aircraft=ac, pilot=pilot, wind=wind, runway=runway, events=events,

@@ -15,6 +15,9 @@ Pure numpy (the normal quantile from scipy.special).
 - :func:`logistic_fit`: P(event) = 1 / (1 + exp(-(b0 + b . z))) on standardised inputs z,
   by Newton-Raphson (IRLS) with a small ridge so that a separable sample still converges.
 - :func:`binned_rates`: the event rate in quantile bins of one input, with Wilson intervals.
+- :func:`linear_fit`: least squares of a continuous outcome (e.g. the minimum tail clearance)
+  on the inputs, each slope with its t interval: the sensitivity that still says something
+  when the events are too rare for the logistic fit.
 """
 
 import math
@@ -172,6 +175,55 @@ def logistic_fit(X, y, names, ridge=1e-3, iterations=50):
     return {'intercept': float(beta[0]), 'coef': dict(zip(kn, map(float, beta[1:]))),
             'mean': dict(zip(kn, map(float, mu))), 'sd': dict(zip(kn, map(float, sd))),
             'converged': converged}
+
+
+def linear_fit(X, y, names):
+    """
+    Ordinary least squares of ``y`` on the inputs ``X`` (with an intercept).
+
+    Parameters
+    ----------
+    X : ndarray, shape (n, k)
+        Inputs (rows with a non-finite input or outcome, and constant columns, are dropped).
+    y : array_like, shape (n,)
+        The outcome (its unit: the slopes' numerator).
+    names : sequence of str
+        Column names.
+
+    Returns
+    -------
+    dict
+        ``slope`` (name -> change of y per unit of the input), ``ci95`` (name -> [low, high],
+        Student t with n - k - 1 degrees of freedom), ``per_sd`` (name -> the change of y per
+        standard deviation of the input: comparable across inputs), ``intercept``,
+        ``r_squared``, ``residual_sd`` and ``n``. None with fewer rows than parameters + 2.
+
+    """
+    from scipy.stats import t as student_t
+    X = np.asarray(X, dtype=float)
+    y = np.asarray(y, dtype=float)
+    ok = np.isfinite(y) & np.all(np.isfinite(X), axis=1)
+    X, y = X[ok], y[ok]
+    keep = [j for j in range(X.shape[1]) if np.std(X[:, j]) > 0.0]
+    n, k = len(y), len(keep)
+    if n < k + 3:
+        return None
+    A = np.column_stack([np.ones(n)] + [X[:, j] for j in keep])
+    beta, *_ = np.linalg.lstsq(A, y, rcond=None)
+    resid = y - A @ beta
+    dof = n - k - 1
+    s2 = float(resid @ resid) / dof
+    cov = s2 * np.linalg.pinv(A.T @ A)
+    half = float(student_t.ppf(0.975, dof)) * np.sqrt(np.diag(cov))
+    tss = float(np.sum((y - y.mean()) ** 2))
+    kn = [names[j] for j in keep]
+    sd = [float(np.std(X[:, j])) for j in keep]
+    return {'intercept': float(beta[0]),
+            'slope': {m: float(b) for m, b in zip(kn, beta[1:])},
+            'ci95': {m: [float(b - h), float(b + h)] for m, b, h in zip(kn, beta[1:], half[1:])},
+            'per_sd': {m: float(b * s) for m, b, s in zip(kn, beta[1:], sd)},
+            'r_squared': 1.0 - float(resid @ resid) / tss if tss > 0.0 else None,
+            'residual_sd': math.sqrt(s2), 'n': int(n)}
 
 
 def binned_rates(x, y, bins=5):

@@ -76,6 +76,11 @@ def run(args):
         print(f'  {name}: P(tail strike) {v["p_tail_strike"]:.4f} [{lo:.4f}, {hi:.4f}] '
               f'({v["tail_strikes"]}/{v["runs"]}), protection active in '
               f'{100 * v["protection_active_fraction"]:.0f} %')
+        fit = (v.get('sensitivity') or {}).get('tail_clearance')
+        if fit and fit['per_sd']:
+            top = sorted(fit['per_sd'].items(), key=lambda kv: -abs(kv[1]))[:3]
+            print('    minimum tail clearance per sd of: ' + ', '.join(
+                f'{n} {b * 100:+.1f} cm' for n, b in top))
         d = v.get('vs_' + ref)
         if d:
             pd = d['p_tail_strike_difference']

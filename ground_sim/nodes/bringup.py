@@ -41,6 +41,7 @@ from ground_sim.aircraft import config_path
 from ground_sim.flight.log import FlightLog
 from ground_sim.flight.log import TOPICS
 from ground_sim.nodes._run import make_executor
+from ground_sim.runtime.progress import ProgressLine
 from ground_sim.units import DEG
 from ground_sim.units import KT
 
@@ -375,42 +376,3 @@ def progress_text(rows, phase=''):
             f'  pitch {fmt(r.get("theta"), DEG, ".1f", 5)} deg  wheels '
             f'{fmt(r.get("h_gear"), 1.0, ".1f", 6)} m  tail '
             f'{fmt(r.get("tail_clearance"), 1.0, ".2f", 5)} m  phase {phase:12s}').rstrip()
-
-
-class ProgressLine:
-    """
-    A status line: rewritten in place on a terminal, one line per update otherwise.
-
-    Parameters
-    ----------
-    stream : file
-        Text stream; ``stream.isatty()`` decides the form.
-
-    """
-
-    def __init__(self, stream):
-        self.stream = stream
-        try:
-            self.tty = bool(stream.isatty())
-        except (AttributeError, ValueError):
-            self.tty = False
-        self._open = False
-        self._width = 0
-
-    def write(self, text):
-        """Show ``text`` (carriage return and padding on a terminal, else a new line)."""
-        if self.tty:
-            pad = max(self._width - len(text), 0)
-            self.stream.write('\r' + text + ' ' * pad)
-            self._width = len(text)
-            self._open = True
-        else:
-            self.stream.write(text + '\n')
-        self.stream.flush()
-
-    def end(self):
-        """End the line on a terminal (nothing otherwise)."""
-        if self._open:
-            self.stream.write('\n')
-            self.stream.flush()
-            self._open = False
