@@ -106,6 +106,27 @@ def test_linear_fit_slopes_intervals_and_coverage():
     assert linear_fit(x1[:3, None], y[:3], ['a']) is None
 
 
+def test_sensitivity_fits_the_clearance_and_distances_over_the_runs_that_have_them():
+    """The report's linear fits: slopes recovered; a distance no run has gives None."""
+    from ground_sim.campaign.report import sensitivity
+    rng = np.random.default_rng(5)
+    n = 300
+    mass, cg = rng.uniform(55000.0, 79000.0, n), rng.uniform(12.0, 33.0, n)
+    r = {'mass_kg': mass, 'cg_mac_pct': cg, 'tail_strike': np.zeros(n, bool),
+         'min_tail_clearance_m': 1.5 - 1e-5 * mass + 0.01 * cg + rng.normal(0, 0.02, n),
+         'screen_35ft_x_m': 400.0 + 0.025 * mass + rng.normal(0, 5.0, n),
+         'stop_x_m': np.full(n, np.nan)}
+    r['screen_35ft_x_m'][:10] = np.nan          # rejected or unfinished runs
+    out = sensitivity(r)
+    assert out['logistic'] is None                # no strike to fit
+    fit = out['tail_clearance']
+    assert fit['slope']['mass_kg'] == pytest.approx(-1e-5, rel=0.05)
+    assert fit['slope']['cg_mac_pct'] == pytest.approx(0.01, rel=0.1)
+    d = out['screen_35ft_distance']
+    assert d['n'] == n - 10 and d['slope']['mass_kg'] == pytest.approx(0.025, rel=0.02)
+    assert out['stop_distance'] is None
+
+
 def test_logistic_fit_recovers_a_known_slope():
     """y ~ Bernoulli(logistic(-2 + 1.5 x)), x standard normal: slope 1.5 +- 0.25."""
     rng = np.random.default_rng(3)

@@ -239,17 +239,25 @@ def test_batch_campaign_rows_equal_the_harness(tmp_path):
 
 
 def test_batch_engine_refuses_what_it_cannot_fly(tmp_path):
-    """A base scenario with an actuator jam, or with a direct-law profile: the key is named."""
+    """A direct-law pilot profile, or more gusts than it holds: the key is named."""
     from ground_sim.campaign.spec import CampaignError
     from ground_sim.campaign.spec import load_campaign
-    for scenario, words in (('actuator_jam', "'actuator_jam': the batch engine flies "
-                                             'engine_cut, sensor_bias, sensor_freeze'),
-                            ('dry_rto', "'reject'")):
+    gusts = ''.join(f'    - {{start_s: {30 + k}.0, length_m: 100.0, amplitude_kt: 3.0}}\n'
+                    for k in range(5))
+    (tmp_path / 'direct.yaml').write_text('scenario:\n  pilot:\n    profile: normal_takeoff\n')
+    (tmp_path / 'gusts.yaml').write_text('scenario:\n  wind:\n    gusts:\n' + gusts)
+    for scenario, words in ((tmp_path / 'direct.yaml', 'the batch engine flies a FBW profile'),
+                            (tmp_path / 'gusts.yaml', 'scenario.wind.gusts: the batch engine '
+                                                      'flies at most 4 gusts')):
         path = tmp_path / 'b.yaml'
         path.write_text(f'campaign:\n  scenario: {scenario}\n  engine: batch\n')
         with pytest.raises(CampaignError) as err:
             load_campaign(str(path))
         assert tuple(err.value.paths) == ('campaign.scenario',) and words in str(err.value)
+    # every scenario action is the batch engine's now: faults, rejects, set inputs
+    for scenario in ('actuator_jam', 'dry_rto', 'sensor_bias'):
+        path.write_text(f'campaign:\n  scenario: {scenario}\n  engine: batch\n')
+        assert load_campaign(str(path)).engine == 'batch'
     # the wind, runway and engine-failure inputs are the batch engine's now
     path.write_text('campaign:\n  scenario: crosswind_gusty\n  engine: batch\n'
                     '  inputs:\n    wind_speed_kt: {kind: uniform, low: 0.0, high: 10.0}\n'
@@ -380,12 +388,12 @@ def _faulty(events, recognition=0.0):
                    pilot=replace(base.pilot, recognition_s=recognition))
 
 
-def _harness(ac, sc, cfg, lateral, rate, target, full_aft=False):
+def _harness(ac, sc, cfg, lateral, rate, target, full_aft=False, t_max=80.0):
     from ground_sim.flight.environment import Environment
     from ground_sim.flight.environment import pack_options
     sim = rest_simulator(ac, **pack_options(sc))
     res = run_takeoff(ac, rotation_rate=rate, target_pitch=target, sim=sim,
-                      law=PitchLaw(cfg, TailGeometry.from_aircraft(ac)), t_max=80.0,
+                      law=PitchLaw(cfg, TailGeometry.from_aircraft(ac)), t_max=t_max,
                       environment=Environment(sc, ac.geometry.b), lateral=lateral,
                       full_aft=full_aft)
     return sim, res
@@ -457,6 +465,74 @@ def test_batch_events_equal_the_harness():
     # the 70 % cut at 900 m: 35 ft 395 m further; 1.5 s of recognition (pedals held) lets
     # the heading go 1.53 deg off instead of 1.03 deg
     assert 300.0 < x35[3] - x35[4] < 500.0 and 1.3 < psi[3] / psi[6] < 1.8
+
+
+def test_batch_actuator_faults_rejects_and_inputs_equal_the_harness():
+    """
+    Every other scenario action on the batch engine: an elevator jam during the rotation
+    (scenario actuator_jam), a nose-up elevator runaway to -12 deg, a slow stabilizer, the
+    scenarios dry_rto and wet_rto (cut at 140 kt, reject at 145 kt: idle, RTO autobrake,
+    braking, run to the stop), a reject with spoilers and a failed left brake, a throttle set
+    to half: each row equals run_takeoff with the scenario's Environment bit for bit.
+    """
+    from ground_sim.flight.environment import scenario_aircraft
+    from ground_sim.flight.scenario import Action
+    from ground_sim.flight.scenario import Event
+    from ground_sim.flight.scenario import load_scenario
+    from ground_sim.flight.scenario import Trigger
+    from ground_sim.flight.scenario_run import scenario_profile
+    dry, wet = load_scenario('dry_rto'), load_scenario('wet_rto')
+    scs = [
+        load_scenario('actuator_jam'),
+        _faulty([Event('runaway', Trigger('cas_kt', 140.0), Action(
+            'actuator_runaway', surface='elevator', rate_deg_s=-20.0, value_deg=-12.0))]),
+        _faulty([Event('slow', Trigger('time_s', 0.0), Action(
+            'actuator_slow', surface='elevator', rate_deg_s=3.0))]),
+        dry,
+        wet,
+        _faulty([Event('brake', Trigger('time_s', 0.0), Action('brake_failure', side='left')),
+                 Event('rto', Trigger('cas_kt', 120.0, delay_s=0.5), Action(
+                     'reject', reaction_s=0.7, transition_s=1.5, spoilers=True))]),
+        _faulty([Event('half', Trigger('ground_speed_kt', 40.0), Action(
+            'set_input', input='throttle_l', value=0.5))]),
+        _faulty([]),
+    ]
+    ac = scenario_aircraft(scs[0])
+    cfg = load_pitch_law_config(aircraft=ac)
+    lat = scenario_profile(scs[0]).lateral
+    n = len(scs)
+    lats = [lat] * n
+    b = fly_batch([ac] * n, 2.5 * DEG, 12.0 * DEG, cfg, environment=scs, lateral=lats,
+                  record_every=10, t_max=90.0)
+    col = {name: i for i, name in enumerate(RECORD)}
+    res = []
+    for i, sc in enumerate(scs):
+        sim, r = _harness(ac, sc, cfg, lats[i], 2.5 * DEG, 12.0 * DEG, t_max=90.0)
+        res.append(r)
+        assert b.event_dict(i) == r.events, i
+        assert np.array_equal(b.xs[i], sim._xs) and np.array_equal(b.y[i], sim._y), i
+        assert b.steps[i] == round(sim.t / sim.dt), i
+        assert b.reason[i] == (r.reason or 'screen_35ft'), (i, b.reason[i], r.reason)
+        m = int(np.sum(~np.isnan(b.record[i, :, 0])))
+        for name in RECORD:
+            assert np.array_equal(b.record[i, :m, col[name]], r.history[name][:m]), (i, name)
+    ev = [set(r.events) for r in res]
+    stop = [r.events.get('stop', {}).get('x_m') for r in res]
+    x35 = b.events[:, 3, 1]
+    print('reasons', b.reason, 'stop x [m]', stop, 'screen x [m]', np.round(x35, 1),
+          'max |y_e| [m]', np.round(b.extremes[:, 2], 2))
+    pitch = b.extremes[:, 0] / DEG
+    print('max pitch [deg]', np.round(pitch, 2), 'events', [sorted(e) for e in ev[:3]])
+    # the physics of each fault (measured)
+    assert pitch[0] > pitch[7] + 3.0     # jammed nose-up at 1 deg: 15.8 deg, the law blind
+    # a nose-up runaway at 140 kt, before V_R: the tail strikes and it never climbs
+    assert 'tail_strike' in ev[1] and b.reason[1] == 'time limit'
+    assert x35[2] > x35[7] + 20.0                         # a slow elevator lifts off later
+    assert b.reason[3:6] == ['stop'] * 3                  # the rejects stop on the runway
+    # the README's figures: dry 2064 m, wet 2950 m (the profile flights: 2064 m, 2949 m)
+    assert stop[3] == pytest.approx(2064.3, abs=0.5) and stop[4] == pytest.approx(2950.2, abs=0.5)
+    assert b.extremes[5, 2] > 2.0 * b.extremes[3, 2]      # one brake: pulled off the line
+    assert x35[6] > x35[7] + 200.0                        # half thrust on one engine
 
 
 def test_batch_campaign_on_dask_equals_in_process(tmp_path):

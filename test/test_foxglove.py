@@ -527,7 +527,9 @@ def test_progress_line_carriage_returns_only_on_a_terminal():
     bar = Progress(2, stream=tty, width=2)
     bar.update(1)
     bar.update(1)
-    assert tty.getvalue().startswith('\r  [#') and tty.getvalue().endswith(' s\n')
+    v = tty.getvalue()      # padded to the longer line before it (the rate's digits vary)
+    assert v.startswith('\r  [# ] 1/2 runs') and v.count('\r') == 2 and v.endswith('\n')
+    assert v.split('\r')[2].startswith('  [##] 2/2 runs') and v.rstrip().endswith('ETA 0 s')
 
 
 def test_up_refuses_a_bad_port():

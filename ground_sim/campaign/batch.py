@@ -14,12 +14,13 @@ every physics step (one tick per step)
    SAS, tail-strike protection, weight-on-wheels modes with debounce, anti-windup) at its
    own rate, on its inputs after the sensor faults, its elevator held between periods;
 4. with a scenario (``environment=``) the :class:`ground_sim.flight.environment.Environment`
-   update: the events (triggers, delays, engine cuts, sensor faults, the pilot's recognition
-   time after a cut) and the air (wind, shear, turbulence, gusts);
-5. the end tests (35 ft, time limit), then one RK4 step of the compiled kernel
-   (:func:`ground_sim.model.equations_of_motion.model`, with the actuators, engines and gear)
-   and the simulator's termination rules (non-finite state: the step is undone; runway
-   excursion).
+   update and command: the events (every trigger and action: engine cuts and the pilot's
+   recognition time, actuator and sensor faults, brake failures, rejects with the RTO
+   autobrake and spoilers, set inputs) and the air (wind, shear, turbulence, gusts);
+5. the end tests (35 ft, stopped after a reject, time limit), then one RK4 step of the
+   compiled kernel (:func:`ground_sim.model.equations_of_motion.model`, with the actuators,
+   engines and gear) and the simulator's termination rules (non-finite state: the step is
+   undone; runway excursion).
 
 The same floating-point operations in the same order as the Python objects, so a batch row
 equals the single-aircraft harness bit for bit (test_campaign_batch). One saving that keeps
@@ -37,12 +38,17 @@ import math
 import numba
 import numpy as np
 
+from ground_sim.flight.environment import AUTOBRAKE_ARM_KT
+from ground_sim.flight.environment import AUTOBRAKE_FIRE_KT
+from ground_sim.flight.environment import IDLE_LEVER
+from ground_sim.flight.environment import SURFACE_INDEX
 from ground_sim.model._jit import borrow
 from ground_sim.model.layout import P_FAIL_L
 from ground_sim.model.layout import P_FAIL_R
 from ground_sim.model.layout import P_GUST_P
 from ground_sim.model.layout import P_GUST_Q
 from ground_sim.model.layout import P_GUST_R
+from ground_sim.model.layout import P_SPOILER
 from ground_sim.model.layout import P_WIND_D
 from ground_sim.model.layout import P_WIND_E
 from ground_sim.model.layout import P_WIND_N
@@ -58,7 +64,9 @@ from ground_sim.model.equations_of_motion import model_work
 from ground_sim.model.equations_of_motion import N_OUT
 from ground_sim.model.equations_of_motion import N_XS
 from ground_sim.model.equations_of_motion import rk4_advance
+from ground_sim.state import INPUT_NAMES
 from ground_sim.state import N_U
+from ground_sim.state import N_X
 from ground_sim.state import U
 from ground_sim.state import X
 from ground_sim.state import Y
@@ -85,56 +93,79 @@ EVENTS = ('v_r', 'nose_wheel_liftoff', 'main_gear_liftoff', 'screen_35ft', 'stop
 EXTREMES = ('max_pitch', 'min_tail_clearance', 'max_abs_y_e', 'max_abs_psi', 'max_abs_phi',
             'max_ground_speed', 'max_h_gear')
 #: end reason codes
-REASONS = ('', 'screen_35ft', 'time limit', 'non-finite state', 'runway excursion')
+REASONS = ('', 'screen_35ft', 'time limit', 'non-finite state', 'runway excursion', 'stop')
 #: channels recorded every ``record_every`` steps (harness names)
 RECORD = ('t', 'x_e', 'theta', 'q', 'v_cal', 'h_gear', 'tail_clearance', 'delta_e_cmd')
 
 #: the environment of a row (:func:`env_array`): wind, shear, turbulence, the number of
-#: events and the pilot's recognition time [s], the gusts, the noise row; then
-#: :data:`MAX_GUSTS` gusts and :data:`MAX_EVENTS` events
+#: events and the pilot's recognition time [s], the gusts, the noise row, the RTO autobrake
+#: (1: armed by the aircraft), the ground spoilers' deployment time [s] (NaN: no spoilers
+#: data); then :data:`MAX_GUSTS` gusts and :data:`MAX_EVENTS` events
 ENV = ('active', 'wind_mps', 'shear', 'z0_m', 'dir_n', 'dir_e', 'dir_d', 'turbulence',
        'w20_mps', 'span_m') + tuple(f'tau_{a}{k}' for a in 'uvw' for k in range(3)) \
     + tuple(f'weight_{a}{k}' for a in 'uvw' for k in range(3)) \
-    + ('events', 'recognition_s', 'gusts', 'noise_row')
+    + ('events', 'recognition_s', 'gusts', 'noise_row', 'autobrake', 'spoiler_deploy_s')
 MAX_GUSTS = 4
 #: fields of each gust after :data:`ENV`
 GUST = ('start_s', 'length_m', 'amplitude_mps', 'ramp', 'vertical', 'dir_n', 'dir_e', 'dir_d')
 MAX_EVENTS = 8
 #: fields of each event after the gusts: the trigger (index in :data:`TRIGGER_KINDS`), its
 #: value (the scenario's unit: s, kt, kt, ft, deg, m), the source event (trigger ``after``),
-#: the delay [s]; the action (index in :data:`EVENT_ACTIONS`), its target (engine: 1 left,
-#: 0 right; sensor: index in :data:`SENSOR_NAMES`) and amount (engine: the thrust lost;
-#: sensor_bias: the bias in SI, rad, rad/s or m)
-EVENT = ('trigger', 'value', 'source', 'delay_s', 'action', 'target', 'amount')
+#: the delay [s] (a reject's includes the pilot's reaction delay); the action (index in
+#: :data:`EVENT_ACTIONS`), its target, amount and two more parameters:
+#:
+#: ================= =================== ==================== ============ ==============
+#: action            target              amount               p4           p5
+#: ================= =================== ==================== ============ ==============
+#: engine_cut        1 left, 0 right     thrust lost [-]
+#: actuator_*        ``state.U`` index   rate [rad/s] (slow:  ``state.L``  runaway end
+#:                                       its magnitude)       index        [rad] or NaN
+#: sensor_*          :data:`SENSOR_NAMES` bias [rad, rad/s, m]
+#: brake_failure     ``state.U`` index
+#: reject                                reaction [s]         transition   spoilers (1/0)
+#:                                                            [s]
+#: set_input         ``state.U`` index   value [SI]
+#: ================= =================== ==================== ============ ==============
+EVENT = ('trigger', 'value', 'source', 'delay_s', 'action', 'target', 'amount', 'p4', 'p5')
 TRIGGER_KINDS = ('time_s', 'cas_kt', 'ground_speed_kt', 'height_ft', 'pitch_deg', 'distance_m',
                  'after')
-#: the scenario actions the batch engine flies
-EVENT_ACTIONS = ('engine_cut', 'sensor_bias', 'sensor_freeze')
+#: the scenario actions the batch engine flies: all of them
+EVENT_ACTIONS = ('engine_cut', 'sensor_bias', 'sensor_freeze', 'actuator_jam',
+                 'actuator_runaway', 'actuator_slow', 'brake_failure', 'reject', 'set_input')
+(A_CUT, A_BIAS, A_FREEZE, A_JAM, A_RUNAWAY, A_SLOW, A_BRAKE, A_REJECT, A_SET) = range(
+    len(EVENT_ACTIONS))
 SENSOR_NAMES = ('theta', 'q', 'h_gear')
 _SENSOR_SCALE = (DEG, DEG, FT)      # the scenario's bias units: deg, deg/s, ft
 N_ENV = len(ENV) + MAX_GUSTS * len(GUST) + MAX_EVENTS * len(EVENT)
 (E_ON, E_WIND, E_SHEAR, E_Z0, E_DIR, _, _, E_TURB, E_W20, E_SPAN) = range(10)
 E_TAU = 10
 E_WEIGHT = 19
-E_NEV, E_REC, E_NGUST, E_NOISE = range(28, 32)
+E_NEV, E_REC, E_NGUST, E_NOISE, E_AUTOBRAKE, E_SPL = range(28, 34)
 E_GUST = len(ENV)
 E_EVENT = E_GUST + MAX_GUSTS * len(GUST)
-(V_TRIG, V_VALUE, V_SRC, V_DELAY, V_ACTION, V_TARGET, V_AMOUNT) = range(len(EVENT))
+(V_TRIG, V_VALUE, V_SRC, V_DELAY, V_ACTION, V_TARGET, V_AMOUNT, V_P4, V_P5) = range(
+    len(EVENT))
 #: the environment's running state: t_last (NaN: none yet), air distance [m], events fired
 #: so far, the noise row, gust starts [m of air distance] (NaN: not yet), turbulence filters
 #: and gusts (model.wind.turbulence_step), the aileron and rudder commands at the start of
-#: the step [rad]; then per event :data:`EVENT_STATE`
+#: the step [rad] (NaN at the first), the RTO autobrake armed and fired, the ground
+#: spoilers' fraction set [-]; then per event :data:`EVENT_STATE`
 ES_TLAST, ES_DIST, ES_NFIRED, ES_NOISE = range(4)
 ES_GUST = 4
 ES_Z = ES_GUST + MAX_GUSTS
 ES_OUT = ES_Z + N_TURB_STATE
 ES_PREV = ES_OUT + 6
-ES_EVENT = ES_PREV + 2
+ES_AB_ARMED, ES_AB_FIRED, ES_SPOILER = ES_PREV + 2, ES_PREV + 3, ES_PREV + 4
+ES_EVENT = ES_PREV + 5
 #: an event's state: fired, the time its action is due [s], applied, its rank in firing
 #: order, the sensor value it holds (sensor_freeze; NaN: none yet), the aileron and rudder
-#: held during the pilot's recognition (engine_cut; NaN: none yet)
-EVENT_STATE = ('fired', 't_due', 'applied', 'rank', 'held', 'held_a', 'held_r')
-(F_FIRED, F_DUE, F_APPLIED, F_RANK, F_HELD, F_HELD_A, F_HELD_R) = range(len(EVENT_STATE))
+#: held during the pilot's recognition (engine_cut; NaN: none yet), an actuator fault's
+#: surface position and time when applied [rad, s], and its last command and time (slow;
+#: NaN: none yet)
+EVENT_STATE = ('fired', 't_due', 'applied', 'rank', 'held', 'held_a', 'held_r', 'position',
+               't0', 'cmd', 't_cmd')
+(F_FIRED, F_DUE, F_APPLIED, F_RANK, F_HELD, F_HELD_A, F_HELD_R, F_POS, F_T0, F_CMD,
+ F_TCMD) = range(len(EVENT_STATE))
 N_ENV_STATE = ES_EVENT + MAX_EVENTS * len(EVENT_STATE)
 
 #: the lateral pilot of a row (:func:`ground_sim.pilots.scripted.lateral_demand`'s gains,
@@ -157,6 +188,9 @@ _S_LEFT, _S_RIGHT = int(Y.STROKE_LEFT), int(Y.STROKE_RIGHT)
 _W_NOSE, _W_LEFT, _W_RIGHT = int(Y.WOW_NOSE), int(Y.WOW_LEFT), int(Y.WOW_RIGHT)
 _H_GEAR, _TAIL = int(Y.H_GEAR), int(Y.TAIL_CLEARANCE)
 _DE, _DA, _DR = int(U.DELTA_E), int(U.DELTA_A), int(U.DELTA_R)
+_BL, _BR, _TL, _TR = int(U.BRAKE_L), int(U.BRAKE_R), int(U.THROTTLE_L), int(U.THROTTLE_R)
+# environment.IDLE_LEVER [-], AUTOBRAKE_ARM_KT, AUTOBRAKE_FIRE_KT [kt]
+_IDLE, _AB_ARM_KT, _AB_FIRE_KT = IDLE_LEVER, AUTOBRAKE_ARM_KT, AUTOBRAKE_FIRE_KT
 _P, _R = int(X.P), int(X.R)
 _WOW = 0.5                     # control_laws.WOW_THRESHOLD
 _STOP, _MOVING = 0.5, 10.0     # events.STOP_SPEED, events.MOVING_SPEED [m/s]
@@ -492,38 +526,110 @@ def _env_events(t, xs, y, P, ep, es):
             if es[f + F_APPLIED] == 0.0 and t >= es[f + F_DUE]:
                 es[f + F_APPLIED] = 1.0
                 v = E_EVENT + k * len(EVENT)
-                if ep[v + V_ACTION] == 0.0:     # engine_cut
+                a = int(ep[v + V_ACTION])
+                if a == A_CUT:
                     cut = True
                     if ep[v + V_TARGET] != 0.0:
                         P[P_FAIL_L] = ep[v + V_AMOUNT]
                     else:
                         P[P_FAIL_R] = ep[v + V_AMOUNT]
+                elif a == A_JAM or a == A_RUNAWAY or a == A_SLOW:
+                    es[f + F_POS] = xs[N_X + int(ep[v + V_P4])]
+                    es[f + F_T0] = t
     return cut
 
 
 @_njit
-def _env_command(t, u, ep, es):
+def _spoilers(elapsed, P, ep, es):
+    """Environment._deploy_spoilers: a linear deployment ``elapsed`` [s] after the levers."""
+    deploy = ep[E_SPL]
+    if math.isnan(deploy):      # no spoilers data
+        return False
+    frac = 1.0 if deploy <= 0.0 else min(max(elapsed / deploy, 0.0), 1.0)
+    if frac != es[ES_SPOILER]:
+        es[ES_SPOILER] = frac
+        P[P_SPOILER] = frac
+        return True
+    return False
+
+
+@_njit
+def _env_command(t, ur, u, y, P, ep, es):
     """
-    Environment.command for the batch's actions: during the pilot's recognition time after
-    an engine cut the wheel and pedals stay where they were (the command of the step
-    before, ``es[ES_PREV:]``; at the first step this one).
+    Environment.command: ``u`` = the pilot's and the law's command ``ur`` after the actions
+    applied (in firing order): actuator jam, runaway and slow; the wheel and pedals held
+    during the pilot's recognition time after an engine cut (the command of the step before,
+    ``es[ES_PREV:]``; at the first step this one); a reject (levers to idle, elevator
+    neutral, spoilers, then full braking); set inputs; then the RTO autobrake and failed
+    brakes. Returns True when ``P`` changed (the spoilers).
 
     """
-    rec = ep[E_REC]
+    for j in range(N_U):
+        u[j] = ur[j]
+    changed = False
+    n_ev = int(ep[E_NEV])
     for r in range(int(es[ES_NFIRED])):
-        for k in range(int(ep[E_NEV])):
+        for k in range(n_ev):
             f = ES_EVENT + k * len(EVENT_STATE)
             if es[f + F_FIRED] == 0.0 or es[f + F_RANK] != r or es[f + F_APPLIED] == 0.0:
                 continue
-            if ep[E_EVENT + k * len(EVENT) + V_ACTION] != 0.0:
-                continue
-            if t < es[f + F_DUE] + rec:
-                if math.isnan(es[f + F_HELD_A]):
-                    first = math.isnan(es[ES_PREV])     # no step before: this command
-                    es[f + F_HELD_A] = u[_DA] if first else es[ES_PREV]
-                    es[f + F_HELD_R] = u[_DR] if first else es[ES_PREV + 1]
-                u[_DR] = es[f + F_HELD_R]
-                u[_DA] = es[f + F_HELD_A]
+            v = E_EVENT + k * len(EVENT)
+            a = int(ep[v + V_ACTION])
+            iu = int(ep[v + V_TARGET])
+            if a == A_JAM:
+                u[iu] = es[f + F_POS]
+            elif a == A_RUNAWAY:
+                pos = es[f + F_POS] + ep[v + V_AMOUNT] * (t - es[f + F_T0])
+                end = ep[v + V_P5]
+                if not math.isnan(end):
+                    pos = min(pos, end) if ep[v + V_AMOUNT] > 0.0 else max(pos, end)
+                u[iu] = pos
+            elif a == A_SLOW:
+                prev = es[f + F_POS] if math.isnan(es[f + F_CMD]) else es[f + F_CMD]
+                dt = t - (es[f + F_T0] if math.isnan(es[f + F_TCMD]) else es[f + F_TCMD])
+                step = ep[v + V_AMOUNT] * dt
+                u[iu] = min(max(u[iu], prev - step), prev + step)
+                es[f + F_CMD] = u[iu]
+                es[f + F_TCMD] = t
+            elif a == A_CUT:
+                if t < es[f + F_DUE] + ep[E_REC]:
+                    if math.isnan(es[f + F_HELD_A]):
+                        first = math.isnan(es[ES_PREV])     # no step before: this command
+                        es[f + F_HELD_A] = u[_DA] if first else es[ES_PREV]
+                        es[f + F_HELD_R] = u[_DR] if first else es[ES_PREV + 1]
+                    u[_DR] = es[f + F_HELD_R]
+                    u[_DA] = es[f + F_HELD_A]
+            elif a == A_REJECT:
+                reaction = ep[v + V_AMOUNT]
+                if t >= es[f + F_DUE] + reaction:
+                    u[_TL] = 0.0
+                    u[_TR] = 0.0
+                    u[_DE] = 0.0
+                    if ep[v + V_P5] != 0.0 and _spoilers(t - es[f + F_DUE] - reaction, P, ep,
+                                                         es):
+                        changed = True
+                if t >= es[f + F_DUE] + reaction + ep[v + V_P4]:
+                    u[_BL] = 1.0
+                    u[_BR] = 1.0
+            elif a == A_SET:
+                u[iu] = ep[v + V_AMOUNT]
+    if ep[E_AUTOBRAKE] != 0.0:      # Environment._rto_autobrake
+        wheel_kt = y[_GS] / KT
+        on_ground = y[_W_LEFT] > 0.0 or y[_W_RIGHT] > 0.0
+        if on_ground and wheel_kt < _AB_ARM_KT:
+            es[ES_AB_ARMED] = 1.0
+        if (es[ES_AB_ARMED] != 0.0 and es[ES_AB_FIRED] == 0.0 and on_ground
+                and wheel_kt > _AB_FIRE_KT and u[_TL] <= _IDLE and u[_TR] <= _IDLE):
+            es[ES_AB_FIRED] = 1.0
+        if es[ES_AB_FIRED] != 0.0:
+            u[_BL] = 1.0
+            u[_BR] = 1.0
+    for k in range(n_ev):       # a failed brake gives nothing, whoever asks for it
+        f = ES_EVENT + k * len(EVENT_STATE)
+        v = E_EVENT + k * len(EVENT)
+        if es[f + F_APPLIED] != 0.0 and ep[v + V_ACTION] == A_BRAKE:
+            u[int(ep[v + V_TARGET])] = 0.0
+    return changed
 
 
 @_njit
@@ -564,7 +670,8 @@ ST_LO = ST_LS + len(LAW_STATE)
 ST_FLAGS = ST_LO + len(LAW_OUT)
 ST_LAT = ST_FLAGS + 2
 ST_SC = ST_LAT + 4
-N_ST = ST_SC + 7
+ST_UR = ST_SC + 7
+N_ST = ST_UR + N_U
 
 
 @_njit
@@ -632,6 +739,7 @@ def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dc
     flags = st[ST_FLAGS:ST_FLAGS + 2]
     lst = st[ST_LAT:ST_LAT + 4]
     sc = st[ST_SC:ST_SC + 7]
+    ur = st[ST_UR:ST_UR + N_U]      # the pilot's and the law's command (u: after the actions)
     env = ep[E_ON] != 0.0
     v_r, rate, target, full_aft, half_width = pilot[0], pilot[1], pilot[2], pilot[3], pilot[4]
     delay = pilot[5]
@@ -646,6 +754,8 @@ def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dc
         flags[:] = 0.0
         lst[:] = 0.0
         lst[0] = math.nan
+        for j in range(N_U):
+            ur[j] = u[j]
         if env:     # Environment.reset(sim): its first update, at the rest state
             _env_update(0.0, xs, y, P, ep, es, xi)
         rotating = False
@@ -672,7 +782,7 @@ def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dc
             stick = fbw_stick(xs[_THETA], rate, target, q_max, full_aft != 0.0) if rotating \
                 else 0.0
             if lat[0] != 0.0:
-                _lateral(t, xs, u, lat, lst)
+                _lateral(t, xs, ur, lat, lst)
             if n % law_steps == 0:
                 main_load = 0.5 * (y[_L_LEFT] + y[_L_RIGHT])
                 wow_n = y[_W_NOSE] > _WOW
@@ -706,18 +816,22 @@ def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dc
                         # fork: from here row j on its own, with its law's command
                         _copy_row(i, j, n_rec, xs_a, y_a, wr_a, u_a, P_a, ev_a, ex_a, rec_a,
                                   es_a, st_a)
-                        u_a[j, _DE] = sk[ST_LO]
+                        sk[ST_UR + _DE] = sk[ST_LO]
                         if sk[ST_LO + 5] != 0.0:
                             sk[ST_SC + 2] = 1.0
                         sk[ST_SC + 5] = float(n)
-                u[_DE] = lo[0]
+                ur[_DE] = lo[0]
                 if lo[5] != 0.0:
                     protection = True
         skip = False
         if env:
             if _env_update(t, xs, y, P, ep, es, xi):
                 k1_valid = False
-            _env_command(t, u, ep, es)
+            if _env_command(t, ur, u, y, P, ep, es):
+                k1_valid = False
+        else:
+            for j in range(N_U):
+                u[j] = ur[j]
         if record_every > 0 and n % record_every == 0 and n_rec < rec.shape[0]:
             rec[n_rec, 0] = t
             rec[n_rec, 1] = xs[_X_E]
@@ -730,6 +844,9 @@ def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dc
             n_rec += 1
         if not math.isnan(ev[3, 0]):
             reason = 1
+            break
+        if not math.isnan(ev[4, 0]):
+            reason = 5      # stopped (a rejected takeoff)
             break
         if t >= t_max:
             reason = 2
@@ -845,12 +962,14 @@ def environment_problems(scenario):
     """
     What of a scenario's environment the batch engine cannot fly: ``(key path, why)`` pairs.
 
-    The batch engine flies the wind (mean, shear, turbulence, discrete gusts), the runway
-    condition, the airport and up to :data:`MAX_EVENTS` events of the kinds
-    :data:`EVENT_ACTIONS` (engine cuts with the pilot's recognition time, sensor biases and
-    freezes of the law's inputs) on every trigger (a quantity, a delay, ``after`` another
-    event); the other actions (rejects, actuator faults, brake failures, set inputs) need
-    the harness (``engine: harness``).
+    The batch engine flies the wind (mean, shear, turbulence, up to :data:`MAX_GUSTS`
+    discrete gusts), the runway condition, the airport and up to :data:`MAX_EVENTS` events
+    of every action (:data:`EVENT_ACTIONS`: engine cuts with the pilot's recognition time,
+    actuator jams, runaways and slow actuators, sensor biases and freezes of the law's
+    inputs, brake failures, rejects with the RTO autobrake and spoilers, set inputs) on every
+    trigger (a quantity, a delay, ``after`` another event). The pilot is the FBW stick pilot
+    of :func:`ground_sim.flight.harness.run_takeoff`, not the scenario's profile (a campaign
+    on a direct-law profile needs ``engine: harness``).
 
     """
     w = scenario.wind
@@ -861,8 +980,7 @@ def environment_problems(scenario):
     for i, ev in enumerate(scenario.events):
         if ev.action.kind not in EVENT_ACTIONS:
             yield f'scenario.events[{i}].action.kind', (
-                f'{ev.action.kind!r}: the batch engine flies {", ".join(EVENT_ACTIONS)} '
-                '(engine: harness flies every event)')
+                f'{ev.action.kind!r}: the batch engine flies {", ".join(EVENT_ACTIONS)}')
 
 
 def env_array(scenario, span):
@@ -906,15 +1024,36 @@ def env_array(scenario, span):
         ep[v + V_TRIG] = TRIGGER_KINDS.index(tr.kind)
         ep[v + V_VALUE] = tr.value
         ep[v + V_SRC] = names.index(tr.event) if tr.kind == 'after' else -1.0
-        ep[v + V_DELAY] = tr.delay_s
+        # Environment._triggers: a reject waits for the pilot's reaction delay too
+        ep[v + V_DELAY] = tr.delay_s + (scenario.pilot.reaction_delay_s if a.kind == 'reject'
+                                        else 0.0)
         ep[v + V_ACTION] = EVENT_ACTIONS.index(a.kind)
+        ep[v + V_P5] = math.nan
         if a.kind == 'engine_cut':
             ep[v + V_TARGET] = 1.0 if a.engine == 'left' else 0.0
             ep[v + V_AMOUNT] = a.thrust_loss
-        else:
+        elif a.kind in ('sensor_bias', 'sensor_freeze'):
             j = SENSOR_NAMES.index(a.sensor)
             ep[v + V_TARGET] = j
             ep[v + V_AMOUNT] = a.bias * _SENSOR_SCALE[j] if a.kind == 'sensor_bias' else 0.0
+        elif a.kind.startswith('actuator_'):
+            iu, il = SURFACE_INDEX[a.surface]
+            ep[v + V_TARGET], ep[v + V_P4] = int(iu), int(il)
+            # the rate as Environment.command multiplies it: rate_deg_s * DEG (slow: |rate|)
+            ep[v + V_AMOUNT] = (abs(a.rate_deg_s) if a.kind == 'actuator_slow'
+                                else a.rate_deg_s) * DEG
+            if a.kind == 'actuator_runaway' and a.value_deg is not None:
+                ep[v + V_P5] = a.value_deg * DEG
+        elif a.kind == 'brake_failure':
+            ep[v + V_TARGET] = int(U.BRAKE_L if a.side == 'left' else U.BRAKE_R)
+        elif a.kind == 'reject':
+            ep[v + V_AMOUNT], ep[v + V_P4] = a.reaction_s, a.transition_s
+            ep[v + V_P5] = 1.0 if a.spoilers else 0.0
+        else:       # set_input
+            ep[v + V_TARGET] = INPUT_NAMES.index(a.input)
+            ep[v + V_AMOUNT] = a.value
+    ep[E_AUTOBRAKE] = 1.0 if scenario.aircraft.autobrake_rto else 0.0
+    ep[E_SPL] = math.nan        # set by fly_batch from the aircraft (spoilers data)
     ep[E_NGUST] = len(w.gusts)
     for i, (g, d) in enumerate(zip(w.gusts, env.gust_directions)):
         o = E_GUST + i * len(GUST)
@@ -1065,10 +1204,14 @@ def fly_batch(aircraft, rotation_rate, target_pitch, law_config, vr=None, full_a
     for k in range(MAX_EVENTS):
         f = ES_EVENT + k * len(EVENT_STATE)
         es[:, f + F_HELD:f + F_HELD_R + 1] = math.nan
+        es[:, f + F_CMD:f + F_TCMD + 1] = math.nan
     turbs = [None] * n
     for i, sc in enumerate(scs):
         if sc is not None:
             ep[i], turbs[i] = env_array(sc, acs[i].geometry.b)
+            spl = acs[i].spoilers
+            if spl is not None:
+                ep[i, E_SPL] = spl.deploy_time
             pack_runway(args[0][i], *runway_setting(sc))
     # the turbulence noise of each seed, drawn as its Turbulence draws it (4 per update;
     # the numbers depend on the seed only, so the rows of one seed share them)
@@ -1094,7 +1237,7 @@ def fly_batch(aircraft, rotation_rate, target_pitch, law_config, vr=None, full_a
             differ = [name for name, a in (('state', xs), ('aircraft', args[0]),
                                            ('gear', args[1]), ('pilot', pilot), ('command', u),
                                            ('environment', ep), ('lateral pilot', lat))
-                      if not np.array_equal(a[i], a[j])]
+                      if not np.array_equal(a[i], a[j], equal_nan=True)]
             if lc[i, C_QMAX] != lc[j, C_QMAX]:
                 differ.append('law q_max (the stick scale)')
             if differ:

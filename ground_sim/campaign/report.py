@@ -132,8 +132,10 @@ def summarize(camp, table, info=None):
 def sensitivity(r, bins=5):
     """
     Over the varied inputs of one variant: binned tail-strike rates, a logistic fit of the
-    strikes, and a linear fit of the minimum tail clearance [m per unit of each input]
-    (``tail_clearance``; the strikes of a protected law are often too rare to fit).
+    strikes, and linear fits (m per unit of each input) of the minimum tail clearance
+    (``tail_clearance``; the strikes of a protected law are often too rare to fit), the 35 ft
+    distance (``screen_35ft_distance``) and the stop distance of rejected takeoffs
+    (``stop_distance``), each over the runs that have it (None with too few).
     """
     names = [n for n in INPUTS + EXTRA_SENSITIVITY if n in r
              and np.all(np.isfinite(r[n].astype(float))) and np.std(r[n].astype(float)) > 0]
@@ -141,8 +143,9 @@ def sensitivity(r, bins=5):
     out = {'binned': {n: binned_rates(r[n], y, bins) for n in names}}
     X = np.column_stack([r[n].astype(float) for n in names]) if names else None
     out['logistic'] = logistic_fit(X, y, names) if names else None
-    out['tail_clearance'] = (linear_fit(X, r['min_tail_clearance_m'].astype(float), names)
-                             if names and 'min_tail_clearance_m' in r else None)
+    for key, col in (('tail_clearance', 'min_tail_clearance_m'),
+                     ('screen_35ft_distance', 'screen_35ft_x_m'), ('stop_distance', 'stop_x_m')):
+        out[key] = linear_fit(X, r[col].astype(float), names) if names and col in r else None
     return out
 
 

@@ -236,7 +236,7 @@ def batch_rows(camp, start, stop, dt=DT):
             'liftoff_v_cal_kt': float(ev[k['main_gear_liftoff'], 3]),
             'screen_35ft_x_m': float(ev[k['screen_35ft'], 1]),
             'stop_x_m': float(ev[k['stop'], 1]), 'max_lateral_deviation_m': float(ex[2]),
-            'end_reason': 'done' if b.reason[r] == 'screen_35ft' else b.reason[r],
+            'end_reason': 'done' if b.reason[r] in ('screen_35ft', 'stop') else b.reason[r],
             't_end_s': float(t_end), 'steps': int(b.steps[r]),
             'flown_steps': int(b.steps[r]) if r in first else
             (0 if math.isnan(b.forked_at[r]) else int(b.steps[r] - b.forked_at[r]))})

@@ -204,6 +204,8 @@ def linear_fit(X, y, names):
     y = np.asarray(y, dtype=float)
     ok = np.isfinite(y) & np.all(np.isfinite(X), axis=1)
     X, y = X[ok], y[ok]
+    if len(y) < 3:
+        return None
     keep = [j for j in range(X.shape[1]) if np.std(X[:, j]) > 0.0]
     n, k = len(y), len(keep)
     if n < k + 3:

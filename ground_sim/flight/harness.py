@@ -683,7 +683,8 @@ def run_takeoff(aircraft=None, rotation_rate=2.5 * DEG, target_pitch=8.0 * DEG, 
 
     Brake release at full thrust, stick neutral until V_R, then a rotation at
     ``rotation_rate`` towards ``target_pitch`` (the FCTM's "smooth continuous rotation at
-    VR"); ends at 35 ft wheel height (the screen height) or at the time limit. A
+    VR"); ends at 35 ft wheel height (the screen height), stopped on the runway (the
+    detector's ``stop``: a rejected takeoff of the ``environment``) or at the time limit. A
     :class:`ClosedLoop` with a :class:`DirectLawPilot` (or :class:`FbwStickPilot` and a
     :class:`PitchLawLoop` with ``law``), one tick per physics step.
 
@@ -733,8 +734,8 @@ def run_takeoff(aircraft=None, rotation_rate=2.5 * DEG, target_pitch=8.0 * DEG, 
                               sim.aircraft, rotation_delay)
         law_loop = PitchLawLoop(law)
     loop = ClosedLoop(sim, flyer, law=law_loop, environment=environment, v_r=vr,
-                      tick_steps=1, record_every=record_every, stop_on=('screen_35ft',),
-                      t_max=t_max)
+                      tick_steps=1, record_every=record_every,
+                      stop_on=('screen_35ft', 'stop'), t_max=t_max)
     out = loop.run()
     summary = flight_summary(
         out.detector, bool(out.protection_was_active),
