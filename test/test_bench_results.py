@@ -223,13 +223,17 @@ def test_soak_memory_slope():
     assert soak.slope_per_min([(0, 1.0), (2, 1.0)], 0)['n'] == 2
 
 
-def test_readme_campaign_figures_are_the_committed_results():
-    """The campaign paragraph's numbers: doc/campaign/tail_strike_500.json and campaign.json."""
+def _readme_and_campaign_result(name):
+    """(the README's text with its whitespace collapsed, doc/campaign/NAME as a dict)."""
     with open(os.path.join(REPO, 'README.md'), encoding='utf-8') as fh:
         text = ' '.join(fh.read().split())
-    with open(os.path.join(REPO, 'doc', 'campaign', 'tail_strike_500.json'),
-              encoding='utf-8') as fh:
-        small = json.load(fh)
+    with open(os.path.join(REPO, 'doc', 'campaign', name), encoding='utf-8') as fh:
+        return text, json.load(fh)
+
+
+def test_readme_campaign_figures_are_the_committed_results():
+    """The campaign paragraph's numbers: doc/campaign/tail_strike_500.json and campaign.json."""
+    text, small = _readme_and_campaign_result('tail_strike_500.json')
     on, off = small['variants']['protection_on'], small['variants']['protection_off']
     lo, hi = off['ci95']
     pen = off['vs_protection_on']['distance_penalty_35ft_m']
@@ -253,11 +257,7 @@ def test_readme_campaign_figures_are_the_committed_results():
 
 def test_readme_sensor_campaign_figures_are_the_committed_result():
     """The tail_strike_sensors paragraph: doc/campaign/tail_strike_sensors_500.json."""
-    with open(os.path.join(REPO, 'README.md'), encoding='utf-8') as fh:
-        text = ' '.join(fh.read().split())
-    with open(os.path.join(REPO, 'doc', 'campaign', 'tail_strike_sensors_500.json'),
-              encoding='utf-8') as fh:
-        d = json.load(fh)
+    text, d = _readme_and_campaign_result('tail_strike_sensors_500.json')
     on, off = d['variants']['protection_on'], d['variants']['protection_off']
     fo, ff = on['sensitivity']['tail_clearance'], off['sensitivity']['tail_clearance']
 

@@ -127,6 +127,19 @@ def test_sensitivity_fits_the_clearance_and_distances_over_the_runs_that_have_th
     assert out['stop_distance'] is None
 
 
+def test_worst_rows_by_each_outcome():
+    """Smallest clearance or largest distance first; rows without the outcome last."""
+    import pyarrow as pa
+    from ground_sim.campaign.report import worst_rows
+    t = pa.table({'run': [0, 1, 2, 3], 'variant': ['a', 'a', 'b', 'b'],
+                  'min_tail_clearance_m': [0.5, np.nan, 0.1, 0.5],
+                  'stop_x_m': [np.nan, 2100.0, 1900.0, 2300.0]})
+    assert worst_rows(t, 3) == [(2, 'b', 0.1), (0, 'a', 0.5), (3, 'b', 0.5)]
+    by_stop = worst_rows(t, 4, 'stop_x_m')
+    assert by_stop[:3] == [(3, 'b', 2300.0), (1, 'a', 2100.0), (2, 'b', 1900.0)]
+    assert by_stop[3][0] == 0
+
+
 def test_logistic_fit_recovers_a_known_slope():
     """y ~ Bernoulli(logistic(-2 + 1.5 x)), x standard normal: slope 1.5 +- 0.25."""
     rng = np.random.default_rng(3)
@@ -167,6 +180,7 @@ def test_shipped_campaigns_load(name, engine):
 @pytest.mark.parametrize('body, key, words', [
     ('  scenario: normal\n  runz: 5\n', 'campaign', 'runz'),
     ('  scenario: normal\n  runs: 0\n', 'campaign.runs', 'outside [1,'),
+    ('  scenario: normal\n  worst_by: stop\n', 'campaign.worst_by', 'stop'),
     ('  scenario: normal\n  inputs:\n    theta_bias_deg: {kind: uniform, low: -12.0, '
      'high: 0.0}\n', 'campaign.inputs.theta_bias_deg', 'outside the envelope [-10, 10]'),
     ('  scenario: normal\n  inputs:\n    mass_kg: {kind: normal, mean: 70000.0, sd: 3000.0}\n',

@@ -12,11 +12,11 @@ input, with t intervals); the lift-off pitch distribution (mean, sd, skewness, e
 kurtosis). The top-level ``p_tail_strike`` and ``ci95`` are the reference variant's.
 
 :func:`plot_campaign` writes PNGs: risk against rotation rate and CG, histograms of lift-off
-distance and minimum tail clearance. :func:`record_worst` re-flies the k runs with the
-smallest tail clearance through the one harness and writes each as an MCAP file in
-rosbag2's profile (``/clock``, ``/ground_sim/campaign/state`` as ``sensor_msgs/JointState``
-with one named channel per harness channel), the run's scenario YAML as MCAP metadata
-``scenario`` and the row as metadata ``campaign_run``.
+distance and minimum tail clearance. :func:`record_worst` re-flies the k worst runs (the
+campaign's ``worst_by``: by default the smallest tail clearance) through the one harness and
+writes each as an MCAP file in rosbag2's profile (``/clock``, ``/ground_sim/campaign/state``
+as ``sensor_msgs/JointState`` with one named channel per harness channel), the run's
+scenario YAML as MCAP metadata ``scenario`` and the row as metadata ``campaign_run``.
 """
 
 import math
@@ -218,13 +218,19 @@ def plot_campaign(camp, table, folder):
     return paths
 
 
-def worst_rows(table, k):
-    """The ``k`` rows with the smallest minimum tail clearance: ``[(run, variant, clearance)]``."""
+def worst_rows(table, k, by='min_tail_clearance_m'):
+    """
+    The ``k`` worst rows by the outcome ``by`` (:data:`ground_sim.campaign.spec.WORST_BY`:
+    the smallest clearance, the largest distance or deviation; rows without it last, ties by
+    run): ``[(run, variant, value)]``.
+    """
+    from ground_sim.campaign.spec import WORST_BY
     c = _columns(table)
-    clr = c['min_tail_clearance_m'].astype(float)
-    clr = np.where(np.isfinite(clr), clr, np.inf)
-    order = np.lexsort((c['run'], clr))[:k]
-    return [(int(c['run'][i]), str(c['variant'][i]), float(clr[i])) for i in order]
+    v = c[by].astype(float)
+    key = v if WORST_BY[by] == 'smallest' else -v
+    key = np.where(np.isfinite(key), key, np.inf)
+    order = np.lexsort((c['run'], key))[:k]
+    return [(int(c['run'][i]), str(c['variant'][i]), float(v[i])) for i in order]
 
 
 def record_worst(camp, table, folder, k=None):
@@ -234,7 +240,8 @@ def record_worst(camp, table, folder, k=None):
     Each file is :func:`ground_sim.recording.history.write_history` of the re-flown run: the
     sim's topics and ``/clock`` (``ground-sim bag info/plot`` and ``replay`` read it like a
     live run), the metadata ``ground_sim.scenario`` (``text``: the run's scenario YAML) and
-    ``campaign_run`` (run, variant, the row's clearance and strike).
+    ``campaign_run`` (run, variant, ``worst_by`` and the row's value of it, the strike). The
+    worst are those of the campaign's ``worst_by`` (:func:`worst_rows`).
 
     """
     from ground_sim.campaign.runner import fly_run
@@ -247,13 +254,14 @@ def record_worst(camp, table, folder, k=None):
     os.makedirs(folder, exist_ok=True)
     variants = {v.name: v for v in camp.all_variants}
     paths = []
-    for rank, (run, vname, clr) in enumerate(worst_rows(table, k)):
+    by = getattr(camp, 'worst_by', 'min_tail_clearance_m')
+    for rank, (run, vname, value) in enumerate(worst_rows(table, k, by)):
         v = variants[vname]
         sc = run_scenario_of(camp, sample_inputs(camp, run), v)
         res = fly_run(camp, run, v)
         path = os.path.join(folder, f'worst_{rank + 1:02d}_run{run}_{vname}.mcap')
         meta = {'run': str(run), 'variant': vname, 'campaign': camp.name,
-                'seed': str(camp.seed), 'min_tail_clearance_m': repr(clr),
+                'seed': str(camp.seed), 'worst_by': by, by: repr(value),
                 'tail_strike': str(bool(res.summary.get('tail_strike')))}
         write_history(path, res.history, metadata={
             SCENARIO_METADATA: {'name': f'{camp.name} run {run} {vname}', 'path': '',

@@ -89,6 +89,9 @@ EXTRA_SLOTS = ('rotation_delay_s', 'theta_bias_deg', 'q_bias_deg_s', 'h_gear_bia
 SLOTS = tuple(n for n in INPUTS if n not in EXTRA_SLOTS) + ('technique_pick', 'runway_pick',
                                                             'failure_pick')
 _SLOT = {n: i for i, n in enumerate(SLOTS + EXTRA_SLOTS)}
+#: ``worst_by`` outcome -> which end is worst (the runs re-flown as MCAP)
+WORST_BY = {'min_tail_clearance_m': 'smallest', 'stop_x_m': 'largest',
+            'screen_35ft_x_m': 'largest', 'max_lateral_deviation_m': 'largest'}
 MASS_MIN = 55000.0          # [kg] lowest take-off mass of the envelope
 CG_RANGE = (12.0, 33.0)     # [% MAC] forward and aft CG limits of the envelope
 
@@ -273,10 +276,13 @@ class Campaign(_Checked):
     chunk_runs: int = spec(50, '', 1, 10 ** 6, doc='runs per chunk (unit of work and resume)')
     engine: str = spec('harness', choices=ENGINES, doc='harness: each run the whole scenario '
                        '(its pilot profile) through the one harness; batch: the compiled '
-                       'batch engine (the offline FBW takeoff from brake release to 35 ft '
-                       'with the lateral pilot, in the run\'s wind, runway, airport and '
-                       'engine cut)')
+                       'batch engine (the offline FBW takeoff from brake release to 35 ft, '
+                       'or to the stop after a reject, with the lateral pilot, in the run\'s '
+                       'wind, runway, airport and events)')
     worst_k: int = spec(3, '', 0, 100, doc='worst runs re-flown and written as MCAP')
+    worst_by: str = spec('min_tail_clearance_m', choices=tuple(WORST_BY),
+                         doc='what makes a run worst: the smallest minimum tail clearance, or '
+                         'the longest stop or 35 ft distance, or the largest lateral deviation')
     inputs: Inputs = spec(doc='input distributions', factory=Inputs)
     techniques: tuple = spec((), item=Technique, doc="rotation techniques (default: the "
                              "calibrated normal one)")
