@@ -129,6 +129,7 @@ MAX_EVENTS = 8
 EVENT = ('trigger', 'value', 'source', 'delay_s', 'action', 'target', 'amount', 'p4', 'p5')
 TRIGGER_KINDS = ('time_s', 'cas_kt', 'ground_speed_kt', 'height_ft', 'pitch_deg', 'distance_m',
                  'after')
+T_AFTER = TRIGGER_KINDS.index('after')
 #: the scenario actions the batch engine flies: all of them
 EVENT_ACTIONS = ('engine_cut', 'sensor_bias', 'sensor_freeze', 'actuator_jam',
                  'actuator_runaway', 'actuator_slow', 'brake_failure', 'reject', 'set_input')
@@ -507,7 +508,7 @@ def _env_events(t, xs, y, P, ep, es):
         if es[f + F_FIRED] != 0.0:
             continue
         kind = int(ep[v + V_TRIG])
-        if kind == 6:       # after: the source's action is due
+        if kind == T_AFTER:     # the source's action is due
             g = ES_EVENT + int(ep[v + V_SRC]) * len(EVENT_STATE)
             met = es[g + F_FIRED] != 0.0 and t >= es[g + F_DUE]
         else:
@@ -650,9 +651,9 @@ def _measure(xs, y, ep, es, out):
             v = E_EVENT + k * len(EVENT)
             action = ep[v + V_ACTION]
             j = int(ep[v + V_TARGET])
-            if action == 1.0:           # sensor_bias
+            if action == A_BIAS:
                 out[j] += ep[v + V_AMOUNT]
-            elif action == 2.0:         # sensor_freeze
+            elif action == A_FREEZE:
                 if math.isnan(es[f + F_HELD]):
                     es[f + F_HELD] = out[j]
                 out[j] = es[f + F_HELD]
@@ -1113,9 +1114,11 @@ def fly_batch(aircraft, rotation_rate, target_pitch, law_config, vr=None, full_a
         Fly each row in its scenario's environment, as :func:`run_takeoff` with
         ``environment=Environment(scenario, span)`` and the simulator packed with the
         scenario's airport (:func:`ground_sim.flight.environment.pack_options`): its runway,
-        wind, shear, turbulence, gusts and events (engine cuts, sensor faults;
-        :func:`environment_problems` lists what it cannot fly). The aircraft stays the
-        ``aircraft`` argument.
+        wind, shear, turbulence, gusts and events (every action: engine cuts, actuator and
+        sensor faults, brake failures, rejects, set inputs; :func:`environment_problems`
+        lists what it cannot fly). A row ends at 35 ft, stopped (after a reject), at
+        ``t_max``, on a non-finite state or off the runway's side (:data:`REASONS`). The
+        aircraft stays the ``aircraft`` argument.
     lateral : LateralGains or sequence of N (None entries: none), optional
         The pilot's wheel and pedals (:class:`ground_sim.flight.harness.FbwStickPilot`
         ``lateral``).
