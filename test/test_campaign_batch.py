@@ -380,6 +380,28 @@ def test_campaign_sensor_biases_on_the_batch_engine(tmp_path):
         err.value)
 
 
+def test_reject_campaign_rows_on_the_batch_engine(tmp_path):
+    """dry_rto on the batch engine: each row stops where the harness flight stops."""
+    from ground_sim.campaign.runner import batch_rows
+    from ground_sim.campaign.runner import fly_takeoff
+    from ground_sim.campaign.spec import load_campaign
+    from ground_sim.campaign.spec import run_scenario_of
+    from ground_sim.campaign.spec import sample_inputs
+    path = tmp_path / 'rto.yaml'
+    path.write_text('campaign:\n  scenario: dry_rto\n  engine: batch\n  runs: 2\n  seed: 4\n'
+                    '  worst_by: stop_x_m\n  variants:\n    - {name: fbw}\n  inputs:\n'
+                    '    reaction_delay_s: {kind: uniform, low: 0.0, high: 2.0}\n')
+    c = load_campaign(str(path))
+    rows = batch_rows(c, 0, 2)
+    for r in rows:
+        res = fly_takeoff(run_scenario_of(c, sample_inputs(c, r['run']), c.all_variants[0]))
+        assert res.reason == 'stop' and r['end_reason'] == 'done' and r['completed']
+        assert r['stop_x_m'] == res.events['stop']['x_m'] and math.isnan(r['screen_35ft_x_m'])
+    # a later reaction stops further down the runway
+    (a, b) = sorted(rows, key=lambda r: r['reaction_delay_s'])
+    assert b['stop_x_m'] > a['stop_x_m'] + 40.0 * (b['reaction_delay_s'] - a['reaction_delay_s'])
+
+
 def _faulty(events, recognition=0.0):
     """The normal scenario with these events (and the pilot's recognition time [s])."""
     from ground_sim.flight.scenario import load_scenario
