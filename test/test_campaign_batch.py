@@ -364,9 +364,10 @@ def test_campaign_sensor_biases_on_the_batch_engine(tmp_path):
             assert r[key] == s[key], key
         print(r['variant'], r['theta_bias_deg'], r['min_tail_clearance_m'],
               f['min_tail_clearance_m'])
-        # a pitch attitude read 1-3 deg low: the protected rotation keeps less clearance
+        # a pitch attitude read 1.7 and 1.1 deg low: the protected rotation keeps 9.1 and
+        # 8.1 cm less clearance (measured)
         if r['variant'] == 'protection_on':
-            assert r['min_tail_clearance_m'] < f['min_tail_clearance_m'] - 0.02
+            assert 0.07 < f['min_tail_clearance_m'] - r['min_tail_clearance_m'] < 0.11
     # more events than the batch engine holds: refused, naming the key
     from ground_sim.campaign.spec import CampaignError
     events = ''.join(f'    - {{name: e{k}, trigger: {{kind: time_s, value: {k}.0}}, action: '
@@ -481,12 +482,15 @@ def test_batch_events_equal_the_harness():
           'max |psi| [deg]', np.round(psi, 3))
     # the faults act (measured): the -2 deg pitch bias costs the protected full-aft rotation
     # 0.18 m of its 0.36 m tail clearance; a +1 deg bias frozen at a 5 deg reading 0.14 m
-    assert 0.12 < clear[5] - clear[0] < 0.25 and 0.08 < clear[5] - clear[2] < 0.2
+    assert clear[5] - clear[0] == pytest.approx(0.177, abs=0.01)
+    assert clear[5] - clear[2] == pytest.approx(0.135, abs=0.01)
     # a q bias of +1.5 deg/s: the SAS holds the rotation back, 35 ft 297 m further
-    assert 200.0 < x35[1] - x35[4] < 400.0 and clear[1] > clear[4] + 0.1
+    assert x35[1] - x35[4] == pytest.approx(297.2, abs=5.0)
+    assert clear[1] - clear[4] == pytest.approx(0.208, abs=0.01)
     # the 70 % cut at 900 m: 35 ft 395 m further; 1.5 s of recognition (pedals held) lets
     # the heading go 1.53 deg off instead of 1.03 deg
-    assert 300.0 < x35[3] - x35[4] < 500.0 and 1.3 < psi[3] / psi[6] < 1.8
+    assert x35[3] - x35[4] == pytest.approx(394.8, abs=5.0)
+    assert psi[3] == pytest.approx(1.534, abs=0.02) and psi[6] == pytest.approx(1.033, abs=0.02)
 
 
 def test_batch_actuator_faults_rejects_and_inputs_equal_the_harness():
@@ -546,15 +550,18 @@ def test_batch_actuator_faults_rejects_and_inputs_equal_the_harness():
     pitch = b.extremes[:, 0] / DEG
     print('max pitch [deg]', np.round(pitch, 2), 'events', [sorted(e) for e in ev[:3]])
     # the physics of each fault (measured)
-    assert pitch[0] > pitch[7] + 3.0     # jammed nose-up at 1 deg: 15.8 deg, the law blind
+    # jammed nose-up at 1 deg: 15.8 deg (11.5 deg healthy), the law cannot stop it
+    assert pitch[0] == pytest.approx(15.76, abs=0.05)
+    assert pitch[7] == pytest.approx(11.48, abs=0.05)
     # a nose-up runaway at 140 kt, before V_R: the tail strikes and it never climbs
     assert 'tail_strike' in ev[1] and b.reason[1] == 'time limit'
-    assert x35[2] > x35[7] + 20.0                         # a slow elevator lifts off later
+    assert x35[2] - x35[7] == pytest.approx(124.0, abs=3.0)    # a slow elevator: later
     assert b.reason[3:6] == ['stop'] * 3                  # the rejects stop on the runway
     # the README's figures: dry 2064 m, wet 2950 m (the profile flights: 2064 m, 2949 m)
     assert stop[3] == pytest.approx(2064.3, abs=0.5) and stop[4] == pytest.approx(2950.2, abs=0.5)
-    assert b.extremes[5, 2] > 2.0 * b.extremes[3, 2]      # one brake: pulled off the line
-    assert x35[6] > x35[7] + 200.0                        # half thrust on one engine
+    # one brake: pulled 2.9 m off the line (1.1 m with both)
+    assert b.extremes[5, 2] == pytest.approx(2.90, abs=0.1) and b.extremes[3, 2] < 1.2
+    assert x35[6] - x35[7] == pytest.approx(587.0, abs=10.0)   # half thrust on one engine
 
 
 def test_batch_campaign_on_dask_equals_in_process(tmp_path):
