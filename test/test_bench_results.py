@@ -273,3 +273,12 @@ def test_readme_sensor_campaign_figures_are_the_committed_result():
     assert f"moves it {cm(fo['slope']['q_bias_deg_s'])} cm per deg/s" in text
     # the physics the paragraph claims: the attitude bias acts only through the protection
     assert th[0] > 0.0 and tf[0] < 0.0 < tf[1]
+    pon, poff = fo['per_sd'], ff['per_sd']
+    share = 100 * (1 - pon['rotation_rate_deg_s'] / poff['rotation_rate_deg_s'])
+    assert (f"the mass ({100 * pon['mass_kg']:+.1f} cm with the protection, "
+            f"{100 * poff['mass_kg']:+.1f} cm without) and the rotation rate "
+            f"({100 * pon['rotation_rate_deg_s']:+.1f} cm, "
+            f"{100 * poff['rotation_rate_deg_s']:+.1f} cm) dominate; the protection takes "
+            f"{share:.0f} % of the rotation rate's effect off.") in text
+    assert os.path.getsize(os.path.join(REPO, 'doc', 'campaign',
+                                        'tail_strike_sensors_clearance_sensitivity.png')) > 5000

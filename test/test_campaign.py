@@ -402,7 +402,10 @@ def test_cli_outputs(short_campaign, tmp_path, capsys):
     assert js['aircraft_steps'] == pytest.approx(4 * 15000, abs=40)
     with open(os.path.join(out, 'summary.json')) as fh:
         assert json.load(fh)['runs'] == 2
-    assert len(js['plots']) == 4 and all(os.path.getsize(p) > 5000 for p in js['plots'])
+    assert [os.path.basename(p) for p in js['plots']] == [
+        'risk_vs_rotation_rate.png', 'risk_vs_cg.png', 'liftoff_distance.png',
+        'min_tail_clearance.png', 'clearance_sensitivity.png']
+    assert all(os.path.getsize(p) > 5000 for p in js['plots'])
     (mcap_path,) = js['worst_mcap']
     with open(mcap_path, 'rb') as fh:
         meta = {m.name: m.metadata for m in make_reader(fh).iter_metadata()}

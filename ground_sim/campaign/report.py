@@ -155,7 +155,9 @@ def plot_campaign(camp, table, folder):
 
     ``risk_vs_rotation_rate.png``, ``risk_vs_cg.png`` (binned P(tail strike) with Wilson
     intervals per variant), ``liftoff_distance.png``, ``min_tail_clearance.png``
-    (histograms per variant).
+    (histograms per variant), ``clearance_sensitivity.png`` (the linear fit of the minimum
+    tail clearance: its change per standard deviation of each varied input [cm], with the
+    95 % interval, per variant).
 
     """
     import matplotlib
@@ -215,7 +217,48 @@ def plot_campaign(camp, table, folder):
         fig.savefig(path, dpi=110)
         plt.close(fig)
         paths.append(path)
+    paths.append(_plot_clearance_sensitivity(camp, c, names, folder, plt))
     return paths
+
+
+def _plot_clearance_sensitivity(camp, c, names, folder, plt):
+    """``clearance_sensitivity.png``: per variant, cm of clearance per sd of each input."""
+    fits = {}
+    for name in names:
+        sel = c['variant'] == name
+        fits[name] = sensitivity({k: v[sel] for k, v in c.items()})['tail_clearance']
+    inputs = sorted({n for f in fits.values() if f for n in f['per_sd']},
+                    key=lambda n: -max(abs(f['per_sd'].get(n, 0.0)) for f in fits.values()
+                                       if f))
+    fig, ax = plt.subplots(figsize=(6.4, 0.9 + 0.45 * max(len(inputs), 1)))
+    h = 0.8 / max(len(names), 1)
+    for k, name in enumerate(names):
+        f = fits[name]
+        if not f:
+            continue
+        ys = [i + (k - 0.5 * (len(names) - 1)) * h for i in range(len(inputs))]
+        per = [100.0 * f['per_sd'].get(n, np.nan) for n in inputs]
+        # the slope's interval scaled like the slope (per sd = slope * sd)
+        err = [100.0 * (f['ci95'][n][1] - f['slope'][n]) * f['per_sd'][n] / f['slope'][n]
+               if n in f['slope'] and f['slope'][n] != 0.0 else np.nan for n in inputs]
+        ax.barh(ys, per, height=h, xerr=np.abs(err), capsize=2, label=name, alpha=0.8)
+    ax.set_yticks(range(len(inputs)))
+    ax.set_yticklabels(inputs)
+    ax.invert_yaxis()
+    ax.axvline(0.0, color='k', linewidth=0.8)
+    ax.set_xlabel('minimum tail clearance per sd of the input [cm], 95 % interval')
+    ax.set_title(f'{camp.name}: tail-clearance sensitivity ({camp.runs} runs)')
+    ax.grid(True, axis='x', alpha=0.3)
+    if not inputs:
+        ax.text(0.5, 0.5, 'no fit: no varied input, or too few runs', ha='center',
+                transform=ax.transAxes)
+    elif ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8, loc='lower left')
+    path = os.path.join(folder, 'clearance_sensitivity.png')
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def worst_rows(table, k, by='min_tail_clearance_m'):
