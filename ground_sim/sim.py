@@ -16,7 +16,8 @@ from ground_sim.aircraft import load_aircraft
 from ground_sim.model._jit import jit
 from ground_sim.model.equations_of_motion import N_OUT
 from ground_sim.model.equations_of_motion import N_XS
-from ground_sim.model.equations_of_motion import rk4_steps
+from ground_sim.model.equations_of_motion import N_RK4_WORK
+from ground_sim.model.equations_of_motion import rk4_steps_into
 from ground_sim.model.evaluate import evaluate
 from ground_sim.model.evaluate import steady_lags
 from ground_sim.model.layout import N_W
@@ -177,6 +178,7 @@ class Simulator:
         self.runway_half_width = float(runway_half_width)
         self._xs = np.zeros(N_XS)
         self._xs_before = np.zeros(N_XS)
+        self._work = np.empty(N_RK4_WORK)      # RK4 stages and scratch, reused every step
         self._u = np.zeros(N_U)
         self._y = np.zeros(N_OUT)
         self._wr = np.zeros((N_W, 6))
@@ -314,8 +316,8 @@ class Simulator:
         if n < 1:
             raise ValueError(f'n must be >= 1, got {n}')
         np.copyto(self._xs_before, self._xs)   # rollback point, no allocation per call
-        ok = rk4_steps(self._xs, self._u, n * self.substeps, self.dt / self.substeps,
-                       *self.md.args, self._y, self._wr)
+        ok = rk4_steps_into(self._xs, self._u, n * self.substeps, self.dt / self.substeps,
+                            *self.md.args, self._y, self._wr, self._work)
         if not ok:
             np.copyto(self._xs, self._xs_before)
             self.terminated = True

@@ -570,16 +570,32 @@ def rk4_advance(xs, u, dt, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, k1, k2, k
     return ok
 
 
+#: size of the work array of :func:`rk4_steps_into` [floats]
+N_RK4_WORK = 5 * N_XS + 15
+
+
 @jit
 def rk4_steps(xs, u, n, dt, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, y, wr):
     """
     Advance ``xs`` in place by ``n`` classical RK4 steps of ``dt`` [s] with constant input u.
 
     Fills ``y`` and ``wr`` at the final state. Returns False (and stops) as soon as the state
-    is not finite.
+    is not finite. :func:`rk4_steps_into` with a new work array.
 
     """
-    work = np.empty(5 * N_XS + 15)
+    work = np.empty(N_RK4_WORK)
+    return rk4_steps_into(xs, u, n, dt, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, y, wr,
+                          work)
+
+
+@jit
+def rk4_steps_into(xs, u, n, dt, P, G, k_hb, k_val, a_tab, dcl_tab, dcm_tab, y, wr, work):
+    """
+    :func:`rk4_steps` with the caller's ``work`` array (:data:`N_RK4_WORK` floats): the
+    stages and scratch live there, borrowed, so no allocation per call (the caller holds
+    ``work``, which the borrowed views must not outlive).
+
+    """
     wk = borrow(work)
     k1 = wk[0:N_XS]
     k2 = wk[N_XS:2 * N_XS]
