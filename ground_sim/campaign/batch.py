@@ -38,11 +38,17 @@ import math
 import numba
 import numpy as np
 
+from ground_sim.fcs.control_laws import WOW_THRESHOLD
 from ground_sim.flight.environment import AUTOBRAKE_ARM_KT
 from ground_sim.flight.environment import AUTOBRAKE_FIRE_KT
 from ground_sim.flight.environment import IDLE_LEVER
+from ground_sim.flight.environment import SENSOR_SCALE
 from ground_sim.flight.environment import SURFACE_INDEX
+from ground_sim.flight.events import MOVING_SPEED
+from ground_sim.flight.events import STOP_SPEED
+from ground_sim.flight.scenario import SENSORS
 from ground_sim.model._jit import borrow
+from ground_sim.model._jit import jit
 from ground_sim.model.layout import P_FAIL_L
 from ground_sim.model.layout import P_FAIL_R
 from ground_sim.model.layout import P_GUST_P
@@ -58,8 +64,10 @@ from ground_sim.model.wind import low_altitude_scales
 from ground_sim.model.wind import N_STATE as N_TURB_STATE
 from ground_sim.model.wind import turbulence_step
 from ground_sim.pilots.mapping import surface_deflection
+from ground_sim.pilots.scripted import fbw_stick as scripted_fbw_stick
 from ground_sim.pilots.scripted import lateral_demand
 from ground_sim.pilots.scripted import lateral_gains
+from ground_sim.pilots.scripted import lateral_rates
 from ground_sim.model.equations_of_motion import model_work
 from ground_sim.model.equations_of_motion import N_OUT
 from ground_sim.model.equations_of_motion import N_XS
@@ -135,8 +143,8 @@ EVENT_ACTIONS = ('engine_cut', 'sensor_bias', 'sensor_freeze', 'actuator_jam',
                  'actuator_runaway', 'actuator_slow', 'brake_failure', 'reject', 'set_input')
 (A_CUT, A_BIAS, A_FREEZE, A_JAM, A_RUNAWAY, A_SLOW, A_BRAKE, A_REJECT, A_SET) = range(
     len(EVENT_ACTIONS))
-SENSOR_NAMES = ('theta', 'q', 'h_gear')
-_SENSOR_SCALE = (DEG, DEG, FT)      # the scenario's bias units: deg, deg/s, ft
+#: the law inputs a sensor fault acts on (the scenario's names)
+SENSOR_NAMES = SENSORS
 N_ENV = len(ENV) + MAX_GUSTS * len(GUST) + MAX_EVENTS * len(EVENT)
 (E_ON, E_WIND, E_SHEAR, E_Z0, E_DIR, _, _, E_TURB, E_W20, E_SPAN) = range(10)
 E_TAU = 10
@@ -150,22 +158,24 @@ E_EVENT = E_GUST + MAX_GUSTS * len(GUST)
 #: so far, the noise row, gust starts [m of air distance] (NaN: not yet), turbulence filters
 #: and gusts (model.wind.turbulence_step), the aileron and rudder commands at the start of
 #: the step [rad] (NaN at the first), the RTO autobrake armed and fired, the ground
-#: spoilers' fraction set [-]; then per event :data:`EVENT_STATE`
+#: spoilers' fraction set [-], the indices of the events in firing order
+#: (:data:`MAX_EVENTS` slots, the first ``ES_NFIRED`` used); then per event
+#: :data:`EVENT_STATE`
 ES_TLAST, ES_DIST, ES_NFIRED, ES_NOISE = range(4)
 ES_GUST = 4
 ES_Z = ES_GUST + MAX_GUSTS
 ES_OUT = ES_Z + N_TURB_STATE
 ES_PREV = ES_OUT + 6
 ES_AB_ARMED, ES_AB_FIRED, ES_SPOILER = ES_PREV + 2, ES_PREV + 3, ES_PREV + 4
-ES_EVENT = ES_PREV + 5
-#: an event's state: fired, the time its action is due [s], applied, its rank in firing
-#: order, the sensor value it holds (sensor_freeze; NaN: none yet), the aileron and rudder
-#: held during the pilot's recognition (engine_cut; NaN: none yet), an actuator fault's
-#: surface position and time when applied [rad, s], and its last command and time (slow;
-#: NaN: none yet)
-EVENT_STATE = ('fired', 't_due', 'applied', 'rank', 'held', 'held_a', 'held_r', 'position',
-               't0', 'cmd', 't_cmd')
-(F_FIRED, F_DUE, F_APPLIED, F_RANK, F_HELD, F_HELD_A, F_HELD_R, F_POS, F_T0, F_CMD,
+ES_ORDER = ES_PREV + 5
+ES_EVENT = ES_ORDER + MAX_EVENTS
+#: an event's state: fired, the time its action is due [s], applied, the sensor value it
+#: holds (sensor_freeze; NaN: none yet), the aileron and rudder held during the pilot's
+#: recognition (engine_cut; NaN: none yet), an actuator fault's surface position and time
+#: when applied [rad, s], and its last command and time (slow; NaN: none yet)
+EVENT_STATE = ('fired', 't_due', 'applied', 'held', 'held_a', 'held_r', 'position', 't0',
+               'cmd', 't_cmd')
+(F_FIRED, F_DUE, F_APPLIED, F_HELD, F_HELD_A, F_HELD_R, F_POS, F_T0, F_CMD,
  F_TCMD) = range(len(EVENT_STATE))
 N_ENV_STATE = ES_EVENT + MAX_EVENTS * len(EVENT_STATE)
 
@@ -193,10 +203,10 @@ _BL, _BR, _TL, _TR = int(U.BRAKE_L), int(U.BRAKE_R), int(U.THROTTLE_L), int(U.TH
 # environment.IDLE_LEVER [-], AUTOBRAKE_ARM_KT, AUTOBRAKE_FIRE_KT [kt]
 _IDLE, _AB_ARM_KT, _AB_FIRE_KT = IDLE_LEVER, AUTOBRAKE_ARM_KT, AUTOBRAKE_FIRE_KT
 _P, _R = int(X.P), int(X.R)
-_WOW = 0.5                     # control_laws.WOW_THRESHOLD
-_STOP, _MOVING = 0.5, 10.0     # events.STOP_SPEED, events.MOVING_SPEED [m/s]
+_WOW = WOW_THRESHOLD
+_STOP, _MOVING = STOP_SPEED, MOVING_SPEED       # [m/s]
 
-_njit = numba.njit(cache=True, nogil=True)
+_njit = jit
 
 
 # ------------------------------------------------------------------------------ pilot, law
@@ -204,15 +214,13 @@ _lateral_demand = _njit(lateral_demand)
 _surface_deflection = _njit(surface_deflection)
 
 
+_lateral_rates = _njit(lateral_rates)
+
+
 @_njit
 def _lateral(t, xs, u, lat, lst):
     """FbwStickPilot's wheel and pedals (``lst``: prev t (NaN: none), prev y_e, vy, trim)."""
-    dt = 0.0
-    if not math.isnan(lst[0]) and t > lst[0]:
-        dt = t - lst[0]
-        lst[2] = (xs[_Y_E] - lst[1]) / dt
-    lst[0] = t
-    lst[1] = xs[_Y_E]
+    dt = _lateral_rates(t, xs[_Y_E], lst)
     roll, yaw, lst[3] = _lateral_demand(xs[_Y_E], lst[2], xs[_PSI], xs[_R], xs[_PHI], xs[_P],
                                         lst[3], dt, lat[1], lat[2], lat[3], lat[4], lat[5],
                                         lat[6], lat[7], lat[8])
@@ -220,13 +228,8 @@ def _lateral(t, xs, u, lat, lst):
     u[_DR] = _surface_deflection(yaw, lat[11], lat[12])
 
 
-@_njit
-def fbw_stick(theta, rotation_rate, target_pitch, q_max, full_aft, k_theta=1.0):
-    """:func:`ground_sim.pilots.scripted.fbw_stick`, compiled: stick [-1, 1]."""
-    if full_aft:
-        return 1.0
-    q_des = min(rotation_rate, k_theta * (target_pitch - theta))
-    return min(max(q_des / q_max, -1.0), 1.0)
+#: :func:`ground_sim.pilots.scripted.fbw_stick`, compiled: stick [-1, 1]
+fbw_stick = _njit(scripted_fbw_stick)
 
 
 @_njit
@@ -516,27 +519,26 @@ def _env_events(t, xs, y, P, ep, es):
         if met:
             es[f + F_FIRED] = 1.0
             es[f + F_DUE] = t + ep[v + V_DELAY]
-            es[f + F_RANK] = es[ES_NFIRED]
+            es[ES_ORDER + int(es[ES_NFIRED])] = k
             es[ES_NFIRED] += 1.0
     cut = False
     for r in range(int(es[ES_NFIRED])):
-        for k in range(n_ev):
-            f = ES_EVENT + k * len(EVENT_STATE)
-            if es[f + F_FIRED] == 0.0 or es[f + F_RANK] != r:
-                continue
-            if es[f + F_APPLIED] == 0.0 and t >= es[f + F_DUE]:
-                es[f + F_APPLIED] = 1.0
-                v = E_EVENT + k * len(EVENT)
-                a = int(ep[v + V_ACTION])
-                if a == A_CUT:
-                    cut = True
-                    if ep[v + V_TARGET] != 0.0:
-                        P[P_FAIL_L] = ep[v + V_AMOUNT]
-                    else:
-                        P[P_FAIL_R] = ep[v + V_AMOUNT]
-                elif a == A_JAM or a == A_RUNAWAY or a == A_SLOW:
-                    es[f + F_POS] = xs[N_X + int(ep[v + V_P4])]
-                    es[f + F_T0] = t
+        k = int(es[ES_ORDER + r])
+        f = ES_EVENT + k * len(EVENT_STATE)
+        if es[f + F_APPLIED] != 0.0 or t < es[f + F_DUE]:
+            continue
+        es[f + F_APPLIED] = 1.0
+        v = E_EVENT + k * len(EVENT)
+        a = int(ep[v + V_ACTION])
+        if a == A_CUT:
+            cut = True
+            if ep[v + V_TARGET] != 0.0:
+                P[P_FAIL_L] = ep[v + V_AMOUNT]
+            else:
+                P[P_FAIL_R] = ep[v + V_AMOUNT]
+        elif a == A_JAM or a == A_RUNAWAY or a == A_SLOW:
+            es[f + F_POS] = xs[N_X + int(ep[v + V_P4])]
+            es[f + F_T0] = t
     return cut
 
 
@@ -568,52 +570,51 @@ def _env_command(t, ur, u, y, P, ep, es):
     for j in range(N_U):
         u[j] = ur[j]
     changed = False
-    n_ev = int(ep[E_NEV])
     for r in range(int(es[ES_NFIRED])):
-        for k in range(n_ev):
-            f = ES_EVENT + k * len(EVENT_STATE)
-            if es[f + F_FIRED] == 0.0 or es[f + F_RANK] != r or es[f + F_APPLIED] == 0.0:
-                continue
-            v = E_EVENT + k * len(EVENT)
-            a = int(ep[v + V_ACTION])
-            iu = int(ep[v + V_TARGET])
-            if a == A_JAM:
-                u[iu] = es[f + F_POS]
-            elif a == A_RUNAWAY:
-                pos = es[f + F_POS] + ep[v + V_AMOUNT] * (t - es[f + F_T0])
-                end = ep[v + V_P5]
-                if not math.isnan(end):
-                    pos = min(pos, end) if ep[v + V_AMOUNT] > 0.0 else max(pos, end)
-                u[iu] = pos
-            elif a == A_SLOW:
-                prev = es[f + F_POS] if math.isnan(es[f + F_CMD]) else es[f + F_CMD]
-                dt = t - (es[f + F_T0] if math.isnan(es[f + F_TCMD]) else es[f + F_TCMD])
-                step = ep[v + V_AMOUNT] * dt
-                u[iu] = min(max(u[iu], prev - step), prev + step)
-                es[f + F_CMD] = u[iu]
-                es[f + F_TCMD] = t
-            elif a == A_CUT:
-                if t < es[f + F_DUE] + ep[E_REC]:
-                    if math.isnan(es[f + F_HELD_A]):
-                        first = math.isnan(es[ES_PREV])     # no step before: this command
-                        es[f + F_HELD_A] = u[_DA] if first else es[ES_PREV]
-                        es[f + F_HELD_R] = u[_DR] if first else es[ES_PREV + 1]
-                    u[_DR] = es[f + F_HELD_R]
-                    u[_DA] = es[f + F_HELD_A]
-            elif a == A_REJECT:
-                reaction = ep[v + V_AMOUNT]
-                if t >= es[f + F_DUE] + reaction:
-                    u[_TL] = 0.0
-                    u[_TR] = 0.0
-                    u[_DE] = 0.0
-                    if ep[v + V_P5] != 0.0 and _spoilers(t - es[f + F_DUE] - reaction, P, ep,
-                                                         es):
-                        changed = True
-                if t >= es[f + F_DUE] + reaction + ep[v + V_P4]:
-                    u[_BL] = 1.0
-                    u[_BR] = 1.0
-            elif a == A_SET:
-                u[iu] = ep[v + V_AMOUNT]
+        k = int(es[ES_ORDER + r])
+        f = ES_EVENT + k * len(EVENT_STATE)
+        if es[f + F_APPLIED] == 0.0:
+            continue
+        v = E_EVENT + k * len(EVENT)
+        a = int(ep[v + V_ACTION])
+        iu = int(ep[v + V_TARGET])
+        if a == A_JAM:
+            u[iu] = es[f + F_POS]
+        elif a == A_RUNAWAY:
+            pos = es[f + F_POS] + ep[v + V_AMOUNT] * (t - es[f + F_T0])
+            end = ep[v + V_P5]
+            if not math.isnan(end):
+                pos = min(pos, end) if ep[v + V_AMOUNT] > 0.0 else max(pos, end)
+            u[iu] = pos
+        elif a == A_SLOW:
+            prev = es[f + F_POS] if math.isnan(es[f + F_CMD]) else es[f + F_CMD]
+            dt = t - (es[f + F_T0] if math.isnan(es[f + F_TCMD]) else es[f + F_TCMD])
+            step = ep[v + V_AMOUNT] * dt
+            u[iu] = min(max(u[iu], prev - step), prev + step)
+            es[f + F_CMD] = u[iu]
+            es[f + F_TCMD] = t
+        elif a == A_CUT:
+            if t < es[f + F_DUE] + ep[E_REC]:
+                if math.isnan(es[f + F_HELD_A]):
+                    first = math.isnan(es[ES_PREV])     # no step before: this command
+                    es[f + F_HELD_A] = u[_DA] if first else es[ES_PREV]
+                    es[f + F_HELD_R] = u[_DR] if first else es[ES_PREV + 1]
+                u[_DR] = es[f + F_HELD_R]
+                u[_DA] = es[f + F_HELD_A]
+        elif a == A_REJECT:
+            reaction = ep[v + V_AMOUNT]
+            if t >= es[f + F_DUE] + reaction:
+                u[_TL] = 0.0
+                u[_TR] = 0.0
+                u[_DE] = 0.0
+                if ep[v + V_P5] != 0.0 and _spoilers(t - es[f + F_DUE] - reaction, P, ep,
+                                                     es):
+                    changed = True
+            if t >= es[f + F_DUE] + reaction + ep[v + V_P4]:
+                u[_BL] = 1.0
+                u[_BR] = 1.0
+        elif a == A_SET:
+            u[iu] = ep[v + V_AMOUNT]
     if ep[E_AUTOBRAKE] != 0.0:      # Environment._rto_autobrake
         wheel_kt = y[_GS] / KT
         on_ground = y[_W_LEFT] > 0.0 or y[_W_RIGHT] > 0.0
@@ -625,10 +626,11 @@ def _env_command(t, ur, u, y, P, ep, es):
         if es[ES_AB_FIRED] != 0.0:
             u[_BL] = 1.0
             u[_BR] = 1.0
-    for k in range(n_ev):       # a failed brake gives nothing, whoever asks for it
-        f = ES_EVENT + k * len(EVENT_STATE)
+    for r in range(int(es[ES_NFIRED])):     # a failed brake gives nothing, whoever asks
+        k = int(es[ES_ORDER + r])
         v = E_EVENT + k * len(EVENT)
-        if es[f + F_APPLIED] != 0.0 and ep[v + V_ACTION] == A_BRAKE:
+        if es[ES_EVENT + k * len(EVENT_STATE) + F_APPLIED] != 0.0 and \
+                ep[v + V_ACTION] == A_BRAKE:
             u[int(ep[v + V_TARGET])] = 0.0
     return changed
 
@@ -644,19 +646,19 @@ def _measure(xs, y, ep, es, out):
     out[1] = xs[_Q]
     out[2] = y[_H_GEAR]
     for r in range(int(es[ES_NFIRED])):
-        for k in range(int(ep[E_NEV])):
-            f = ES_EVENT + k * len(EVENT_STATE)
-            if es[f + F_FIRED] == 0.0 or es[f + F_RANK] != r or es[f + F_APPLIED] == 0.0:
-                continue
-            v = E_EVENT + k * len(EVENT)
-            action = ep[v + V_ACTION]
-            j = int(ep[v + V_TARGET])
-            if action == A_BIAS:
-                out[j] += ep[v + V_AMOUNT]
-            elif action == A_FREEZE:
-                if math.isnan(es[f + F_HELD]):
-                    es[f + F_HELD] = out[j]
-                out[j] = es[f + F_HELD]
+        k = int(es[ES_ORDER + r])
+        f = ES_EVENT + k * len(EVENT_STATE)
+        if es[f + F_APPLIED] == 0.0:
+            continue
+        v = E_EVENT + k * len(EVENT)
+        action = ep[v + V_ACTION]
+        j = int(ep[v + V_TARGET])
+        if action == A_BIAS:
+            out[j] += ep[v + V_AMOUNT]
+        elif action == A_FREEZE:
+            if math.isnan(es[f + F_HELD]):
+                es[f + F_HELD] = out[j]
+            out[j] = es[f + F_HELD]
 
 
 # ------------------------------------------------------------------------------ the loop
@@ -673,6 +675,22 @@ ST_LAT = ST_FLAGS + 2
 ST_SC = ST_LAT + 4
 ST_UR = ST_SC + 7
 N_ST = ST_UR + N_U
+#: a row's work array (:func:`_run`): RK4 stages k2..k4, scratch, the state before the
+#: step, the body-to-NED matrix, forces and moments, the law's measured inputs
+N_RUN_WORK = 5 * N_XS + 18
+
+
+@_njit
+def _record(row, t, xs, y, u):
+    """One row of :data:`RECORD` (the harness's channels of the same names)."""
+    row[0] = t
+    row[1] = xs[_X_E]
+    row[2] = xs[_THETA]
+    row[3] = xs[_Q]
+    row[4] = y[_V_CAL]
+    row[5] = y[_H_GEAR]
+    row[6] = y[_TAIL]
+    row[7] = u[_DE]
 
 
 @_njit
@@ -703,7 +721,7 @@ def _copy_row(i, j, n_rec, xs, y, wr, u, P, ev, ex, rec, es, st):
 @_njit
 def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dcl_a, dcm_a,
          pilot_a, lc_a, dt, t_max, law_steps, screen, ev_a, ex_a, status_a, rec_a,
-         record_every, ep_a, es_a, xi_a, lat_a, st_a):
+         record_every, ep_a, es_a, xi_a, lat_a, st_a, work):
     """
     Fly row ``i`` of :func:`fly_batch` to its end (``resume``: from its forked state).
 
@@ -716,8 +734,8 @@ def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dc
     """
     n_ls = len(LAW_STATE)
     n_lo = len(LAW_OUT)
-    work = np.empty(5 * N_XS + 18)
-    # borrowed views: no reference counting in the loop (ground_sim.model._jit.borrow)
+    # borrowed views: no reference counting in the loop (ground_sim.model._jit.borrow); the
+    # caller holds ``work`` (:data:`N_RUN_WORK` floats) and every array argument
     wk = borrow(work)
     k2, k3, k4 = wk[0:N_XS], wk[N_XS:2 * N_XS], wk[2 * N_XS:3 * N_XS]
     tmp, before = wk[3 * N_XS:4 * N_XS], wk[4 * N_XS:5 * N_XS]
@@ -834,14 +852,7 @@ def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dc
             for j in range(N_U):
                 u[j] = ur[j]
         if record_every > 0 and n % record_every == 0 and n_rec < rec.shape[0]:
-            rec[n_rec, 0] = t
-            rec[n_rec, 1] = xs[_X_E]
-            rec[n_rec, 2] = xs[_THETA]
-            rec[n_rec, 3] = xs[_Q]
-            rec[n_rec, 4] = y[_V_CAL]
-            rec[n_rec, 5] = y[_H_GEAR]
-            rec[n_rec, 6] = y[_TAIL]
-            rec[n_rec, 7] = u[_DE]
+            _record(rec[n_rec], t, xs, y, u)
             n_rec += 1
         if not math.isnan(ev[3, 0]):
             reason = 1
@@ -882,8 +893,11 @@ def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dc
         if abs(xs[_Y_E]) > half_width:
             reason = 4
             break
-    if reason >= 3:     # the harness shows the final state to the detector
+    if reason == 3 or reason == 4:  # terminated: the harness detects and records the end too
         _detect(0.0 + n * dt, xs, y, v_r, half_width, screen, ev, ex, flags)
+        if record_every > 0 and n_rec < rec.shape[0]:
+            _record(rec[n_rec], 0.0 + n * dt, xs, y, u)
+            n_rec += 1
     status[0] = reason
     status[1] = n
     status[2] = 1.0 if protection else 0.0
@@ -901,13 +915,15 @@ def _fly_batch(first, size, xs, y, wr, u, P, G, khb, kval, atab, dcl, dcm, pilot
                st):
     for g in numba.prange(first.shape[0]):
         i = first[g]
+        work = np.empty(N_RUN_WORK)     # held here while _run borrows it
         _run(i, size[g], False, xs, y, wr, u, P, G, khb, kval, atab, dcl, dcm, pilot, lc, dt,
-             t_max, law_steps, screen, ev, ex, status, rec, record_every, ep, es, xi, lat, st)
+             t_max, law_steps, screen, ev, ex, status, rec, record_every, ep, es, xi, lat, st,
+             work)
         for k in range(1, size[g]):
             if st[i + k, ST_SC + 5] >= 0.0:
                 _run(i + k, 1, True, xs, y, wr, u, P, G, khb, kval, atab, dcl, dcm, pilot, lc,
                      dt, t_max, law_steps, screen, ev, ex, status, rec, record_every, ep, es,
-                     xi, lat, st)
+                     xi, lat, st, work)
 
 
 # ------------------------------------------------------------------------------ Python side
@@ -933,9 +949,12 @@ class BatchResult:
         Channels :data:`RECORD` every ``record_every`` steps (NaN past the end).
     wall_s : float
         Wall time of the compiled call [s].
+    row_flown_steps : ndarray of int, shape (N,)
+        Physics steps each row integrated itself: all of a group's first row, a forked row's
+        steps after its fork, none for a row that never forked (its group's first flew it).
     flown_steps : int
-        Physics steps actually integrated (``steps.sum()`` less the steps that ``share``
-        groups flew once for several rows).
+        ``row_flown_steps.sum()``: the steps actually integrated (``steps.sum()`` less what
+        ``share`` groups flew once for several rows).
     forked_at : ndarray, shape (N,)
         The step where a shared row forked from its group's first row (NaN: the first row,
         not shared, or never forked).
@@ -1036,7 +1055,8 @@ def env_array(scenario, span):
         elif a.kind in ('sensor_bias', 'sensor_freeze'):
             j = SENSOR_NAMES.index(a.sensor)
             ep[v + V_TARGET] = j
-            ep[v + V_AMOUNT] = a.bias * _SENSOR_SCALE[j] if a.kind == 'sensor_bias' else 0.0
+            ep[v + V_AMOUNT] = (a.bias * SENSOR_SCALE[a.sensor] if a.kind == 'sensor_bias'
+                                else 0.0)
         elif a.kind.startswith('actuator_'):
             iu, il = SURFACE_INDEX[a.surface]
             ep[v + V_TARGET], ep[v + V_P4] = int(iu), int(il)
@@ -1262,8 +1282,11 @@ def fly_batch(aircraft, rotation_rate, target_pitch, law_config, vr=None, full_a
     steps = status[:, 1].astype(np.int64)
     forked = st[:, ST_SC + 5]
     late = forked >= 0.0
-    flown = int(steps[first].sum() + np.sum(steps[late] - forked[late]))
+    row_flown = np.zeros(n, dtype=np.int64)
+    row_flown[first] = steps[first]
+    row_flown[late] = steps[late] - forked[late].astype(np.int64)
     return BatchResult(events=ev, extremes=ex, reason=[REASONS[int(r)] for r in status[:, 0]],
                        steps=steps, protection_was_active=status[:, 2] != 0.0, xs=xs, y=y,
-                       record=rec, wall_s=wall, n=n, dt=dt, flown_steps=flown,
+                       record=rec, wall_s=wall, n=n, dt=dt, row_flown_steps=row_flown,
+                       flown_steps=int(row_flown.sum()),
                        forked_at=np.where(forked >= 0.0, forked, np.nan))

@@ -149,7 +149,7 @@ def sensitivity(r, bins=5):
     return out
 
 
-def plot_campaign(camp, table, folder):
+def plot_campaign(camp, table, folder, summary=None):
     """
     Write the campaign's PNG plots into ``folder``; return their paths.
 
@@ -157,7 +157,7 @@ def plot_campaign(camp, table, folder):
     intervals per variant), ``liftoff_distance.png``, ``min_tail_clearance.png``
     (histograms per variant), ``clearance_sensitivity.png`` (the linear fit of the minimum
     tail clearance: its change per standard deviation of each varied input [cm], with the
-    95 % interval, per variant).
+    95 % interval, per variant; the fits of ``summary`` (:func:`summarize`) when given).
 
     """
     import matplotlib
@@ -217,16 +217,22 @@ def plot_campaign(camp, table, folder):
         fig.savefig(path, dpi=110)
         plt.close(fig)
         paths.append(path)
-    paths.append(_plot_clearance_sensitivity(camp, c, names, folder, plt))
+    if summary is None:
+        fits = {n: sensitivity({k: v[c['variant'] == n] for k, v in c.items()})
+                for n in names}
+    else:
+        fits = {n: summary['variants'][n]['sensitivity'] for n in names}
+    paths.append(_plot_clearance_sensitivity(
+        camp, {n: f['tail_clearance'] for n, f in fits.items()}, folder, plt))
     return paths
 
 
-def _plot_clearance_sensitivity(camp, c, names, folder, plt):
-    """``clearance_sensitivity.png``: per variant, cm of clearance per sd of each input."""
-    fits = {}
-    for name in names:
-        sel = c['variant'] == name
-        fits[name] = sensitivity({k: v[sel] for k, v in c.items()})['tail_clearance']
+def _plot_clearance_sensitivity(camp, fits, folder, plt):
+    """
+    ``clearance_sensitivity.png``: per variant (``fits``: name -> the ``tail_clearance``
+    linear fit or None), cm of clearance per sd of each input with its 95 % interval.
+    """
+    names = list(fits)
     inputs = sorted({n for f in fits.values() if f for n in f['per_sd']},
                     key=lambda n: -max(abs(f['per_sd'].get(n, 0.0)) for f in fits.values()
                                        if f))
@@ -238,9 +244,9 @@ def _plot_clearance_sensitivity(camp, c, names, folder, plt):
             continue
         ys = [i + (k - 0.5 * (len(names) - 1)) * h for i in range(len(inputs))]
         per = [100.0 * f['per_sd'].get(n, np.nan) for n in inputs]
-        # the slope's interval scaled like the slope (per sd = slope * sd)
-        err = [100.0 * (f['ci95'][n][1] - f['slope'][n]) * f['per_sd'][n] / f['slope'][n]
-               if n in f['slope'] and f['slope'][n] != 0.0 else np.nan for n in inputs]
+        # the slope's half interval per sd of the input
+        err = [100.0 * (f['ci95'][n][1] - f['slope'][n]) * f['sd'][n] if n in f['sd']
+               else np.nan for n in inputs]
         ax.barh(ys, per, height=h, xerr=np.abs(err), capsize=2, label=name, alpha=0.8)
     ax.set_yticks(range(len(inputs)))
     ax.set_yticklabels(inputs)

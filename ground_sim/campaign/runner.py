@@ -213,7 +213,6 @@ def batch_rows(camp, start, stop, dt=DT):
                   t_max=t_max.pop(), threads=1, environment=[p['scenario'] for p in ps],
                   lateral=[p['lateral'] for p in ps], share=share,
                   rotation_delay=[p['rotation_delay'] for p in ps])
-    first = set(range(0, len(ps), k_var if share else 1))
     k = {n: i for i, n in enumerate(EVENTS)}
     rows = []
     for r, (i, v, inputs, _) in enumerate(jobs):
@@ -238,8 +237,7 @@ def batch_rows(camp, start, stop, dt=DT):
             'stop_x_m': float(ev[k['stop'], 1]), 'max_lateral_deviation_m': float(ex[2]),
             'end_reason': 'done' if b.reason[r] in ('screen_35ft', 'stop') else b.reason[r],
             't_end_s': float(t_end), 'steps': int(b.steps[r]),
-            'flown_steps': int(b.steps[r]) if r in first else
-            (0 if math.isnan(b.forked_at[r]) else int(b.steps[r] - b.forked_at[r]))})
+            'flown_steps': int(b.row_flown_steps[r])})
         rows.append(row)
     return rows
 

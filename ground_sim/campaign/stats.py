@@ -195,8 +195,9 @@ def linear_fit(X, y, names):
     dict
         ``slope`` (name -> change of y per unit of the input), ``ci95`` (name -> [low, high],
         Student t with n - k - 1 degrees of freedom), ``per_sd`` (name -> the change of y per
-        standard deviation of the input: comparable across inputs), ``intercept``,
-        ``r_squared``, ``residual_sd`` and ``n``. None with fewer rows than parameters + 2.
+        standard deviation of the input: comparable across inputs), ``sd`` (name -> that
+        standard deviation), ``intercept``, ``r_squared``, ``residual_sd`` and ``n``. None
+        with fewer rows than parameters + 2.
 
     """
     from scipy.stats import t as student_t
@@ -224,6 +225,7 @@ def linear_fit(X, y, names):
             'slope': {m: float(b) for m, b in zip(kn, beta[1:])},
             'ci95': {m: [float(b - h), float(b + h)] for m, b, h in zip(kn, beta[1:], half[1:])},
             'per_sd': {m: float(b * s) for m, b, s in zip(kn, beta[1:], sd)},
+            'sd': dict(zip(kn, sd)),
             'r_squared': 1.0 - float(resid @ resid) / tss if tss > 0.0 else None,
             'residual_sd': math.sqrt(s2), 'n': int(n)}
 

@@ -58,7 +58,7 @@ def run(args):
     summary = summarize(camp, table, info)
     summary['files'] = {'parquet': os.path.join(out, 'runs.parquet'),
                         'summary': os.path.join(out, 'summary.json')}
-    summary['plots'] = [] if args.no_plots else plot_campaign(camp, table, out)
+    summary['plots'] = [] if args.no_plots else plot_campaign(camp, table, out, summary)
     k = camp.worst_k if args.worst is None else args.worst
     summary['worst_mcap'] = record_worst(camp, table, os.path.join(out, 'worst'), k)
     with open(summary['files']['summary'], 'w', encoding='utf-8') as fh:

@@ -44,6 +44,9 @@ from ground_sim.units import LBF
 #: surface name -> (command index in U, lag index in L)
 SURFACE_INDEX = {'elevator': (U.DELTA_E, L.DELTA_E), 'stabilizer': (U.DELTA_IH, L.DELTA_IH),
                  'aileron': (U.DELTA_A, L.DELTA_A), 'rudder': (U.DELTA_R, L.DELTA_R)}
+#: a sensor fault's bias unit in the scenario file -> SI: theta [deg -> rad], q [deg/s ->
+#: rad/s], h_gear [ft -> m]
+SENSOR_SCALE = {'theta': DEG, 'q': DEG, 'h_gear': FT}
 IDLE_LEVER = 0.05              # [-] a lever at or below this is at idle (autobrake, reject)
 AUTOBRAKE_ARM_KT = 60.0        # [kt] RTO autobrake arms on the ground below this wheel speed
 AUTOBRAKE_FIRE_KT = 90.0       # [kt] and fires above this when the levers go to idle
@@ -393,12 +396,12 @@ class Environment:
             return x, y
         x = np.array(x, dtype=float)
         y = np.array(y, dtype=float)
-        where = {'theta': (x, X.THETA, DEG), 'q': (x, X.Q, DEG), 'h_gear': (y, Y.H_GEAR, FT)}
+        where = {'theta': (x, X.THETA), 'q': (x, X.Q), 'h_gear': (y, Y.H_GEAR)}
         for f in active:
             a = f.event.action
-            arr, i, scale = where[a.sensor]
+            arr, i = where[a.sensor]
             if a.kind == 'sensor_bias':
-                arr[i] += a.bias * scale
+                arr[i] += a.bias * SENSOR_SCALE[a.sensor]
             else:
                 arr[i] = f.state.setdefault('held', float(arr[i]))
         return x, y

@@ -41,6 +41,7 @@ from ground_sim.flight.events import SCREEN_HEIGHT
 from ground_sim.pilots.mapping import pilot_command
 from ground_sim.pilots.mapping import surface_deflection
 from ground_sim.pilots.scripted import fbw_stick
+from ground_sim.pilots.scripted import lateral_rates
 from ground_sim.pilots.scripted import lateral_demand
 from ground_sim.pilots.scripted import lateral_gains
 from ground_sim.pilots.scripted import PitchPilot
@@ -159,18 +160,21 @@ class MuxCommand:
 
 # ------------------------------------------------------------------------------ pilots
 class _RotationPilot:
-    """Common part of the two offline takeoff pilots: neutral until V_R, then a ramp."""
+    """
+    Common part of the two offline takeoff pilots: neutral until V_R (a calibrated airspeed
+    [m/s]), then, ``delay`` [s] later, a ramp at ``rotation_rate`` [rad/s] towards
+    ``target_pitch`` [rad].
+    """
 
     period = None        # [s] act at every tick
     done = False
     channels = ()
 
-    delay = 0.0          # [s] the rotation starts this long after V_R
-
-    def __init__(self, v_r, rotation_rate, target_pitch):
+    def __init__(self, v_r, rotation_rate, target_pitch, delay=0.0):
         self.v_r = float(v_r)
         self.rotation_rate = float(rotation_rate)
         self.target_pitch = float(target_pitch)
+        self.delay = float(delay)
         self.reset()
 
     def reset(self):
@@ -205,27 +209,30 @@ class _RotationPilot:
 
 class DirectLawPilot(_RotationPilot):
     """
-    The offline takeoff pilot in direct law: from V_R, the elevator of a :class:`PitchPilot`.
+    The offline takeoff pilot in direct law: from the rotation (``delay`` after V_R), the
+    elevator of a :class:`PitchPilot`.
 
-    The attitude reference ramps at ``rotation_rate`` [rad/s] from the attitude at V_R to
-    ``target_pitch`` [rad]; the pilot acts at every tick (the physics rate in
-    :func:`run_takeoff`).
+    The attitude reference ramps at ``rotation_rate`` [rad/s] from the attitude where the
+    rotation starts to ``target_pitch`` [rad]; the pilot acts at every tick (the physics
+    rate in :func:`run_takeoff`).
 
     Parameters
     ----------
     v_r : float
-        Rotation speed [m/s] (true airspeed).
+        Rotation speed [m/s] (calibrated airspeed).
     rotation_rate : float
         [rad/s].
     target_pitch : float
         [rad].
     pitch_pilot : PitchPilot
+    delay : float
+        The rotation starts this long after V_R [s].
 
     """
 
-    def __init__(self, v_r, rotation_rate, target_pitch, pitch_pilot=PitchPilot()):
+    def __init__(self, v_r, rotation_rate, target_pitch, pitch_pilot=PitchPilot(), delay=0.0):
         self.pitch_pilot = pitch_pilot
-        super().__init__(v_r, rotation_rate, target_pitch)
+        super().__init__(v_r, rotation_rate, target_pitch, delay)
 
     def act(self, loop, t, x, y):
         """Set the elevator [rad] from the attitude and rate [rad, rad/s] of ``x``."""
@@ -237,18 +244,19 @@ class DirectLawPilot(_RotationPilot):
 
 class FbwStickPilot(_RotationPilot):
     """
-    The offline takeoff pilot with a pitch law: from V_R, the stick of :func:`fbw_stick`.
+    The offline takeoff pilot with a pitch law: from the rotation (``delay`` after V_R), the
+    stick of :func:`fbw_stick`.
 
     Parameters
     ----------
     v_r : float
-        Rotation speed [m/s] (true airspeed).
+        Rotation speed [m/s] (calibrated airspeed).
     rotation_rate : float
         Pitch rate asked [rad/s].
     target_pitch : float
         Attitude where the pilot eases off [rad].
     full_aft : bool
-        Full aft stick from V_R (abusive rotation).
+        Full aft stick from the rotation on (abusive rotation).
     lateral : ground_sim.pilots.profile.LateralGains, optional
         Also fly wheel and pedals (:func:`ground_sim.pilots.scripted.lateral_demand`, a
         profile's lateral pilot) onto the aileron and rudder of ``aircraft``; none when None
@@ -263,18 +271,16 @@ class FbwStickPilot(_RotationPilot):
     def __init__(self, v_r, rotation_rate, target_pitch, full_aft=False, lateral=None,
                  aircraft=None, delay=0.0):
         self.full_aft = bool(full_aft)
-        self.delay = float(delay)
         self.lateral = None
         if lateral is not None and lateral.enabled:
             act = aircraft.actuators
             self.lateral = (lateral_gains(lateral), act.aileron_limits, act.rudder_limits)
-        super().__init__(v_r, rotation_rate, target_pitch)
+        super().__init__(v_r, rotation_rate, target_pitch, delay)
 
     def reset(self):
         """Back to the brake release; the lateral pilot forgets its rates and trim."""
         super().reset()
-        self._prev = None
-        self._vy = 0.0
+        self._rates = [math.nan, 0.0, 0.0]     # lateral_rates: t_prev, y_prev, vy
         self._trim = 0.0
 
     def act(self, loop, t, x, y):
@@ -289,12 +295,8 @@ class FbwStickPilot(_RotationPilot):
         fbw.set_stick(stick, 0.0)
         if self.lateral is not None:
             gains, (a_lo, a_hi), (r_lo, r_hi) = self.lateral
-            dt = 0.0
-            if self._prev is not None and t > self._prev[0]:
-                dt = t - self._prev[0]
-                self._vy = (x[X.Y_E] - self._prev[1]) / dt
-            self._prev = (t, x[X.Y_E])
-            roll, yaw, self._trim = lateral_demand(x[X.Y_E], self._vy, x[X.PSI], x[X.R],
+            dt = lateral_rates(t, x[X.Y_E], self._rates)
+            roll, yaw, self._trim = lateral_demand(x[X.Y_E], self._rates[2], x[X.PSI], x[X.R],
                                                    x[X.PHI], x[X.P], self._trim, dt, *gains)
             u = loop.commander.u    # the FixedCommand of command(): the direct-law mapping
             u[U.DELTA_A] = surface_deflection(roll, a_hi, a_lo)
@@ -716,9 +718,10 @@ def run_takeoff(aircraft=None, rotation_rate=2.5 * DEG, target_pitch=8.0 * DEG, 
     environment : callable, optional
         See :class:`ClosedLoop`.
     lateral : ground_sim.pilots.profile.LateralGains, optional
-        With ``law``: the pilot also keeps the centre line (:class:`FbwStickPilot`).
+        With ``law``: the pilot also keeps the centre line (:class:`FbwStickPilot`);
+        ValueError without a law.
     rotation_delay : float
-        With ``law``: the rotation starts this long after V_R [s].
+        The rotation starts this long after V_R [s].
 
     """
     from ground_sim.flight.start import rest_simulator
@@ -727,7 +730,9 @@ def run_takeoff(aircraft=None, rotation_rate=2.5 * DEG, target_pitch=8.0 * DEG, 
     sim = sim or rest_simulator(aircraft, dt=dt)
     vr = rotation_speed(sim.aircraft) if vr is None else vr
     if law is None:
-        flyer = DirectLawPilot(vr, rotation_rate, target_pitch, pilot)
+        if lateral is not None or full_aft:
+            raise ValueError('run_takeoff: lateral and full_aft need a pitch law (law=...)')
+        flyer = DirectLawPilot(vr, rotation_rate, target_pitch, pilot, rotation_delay)
         law_loop = None
     else:
         flyer = FbwStickPilot(vr, rotation_rate, target_pitch, full_aft, lateral,

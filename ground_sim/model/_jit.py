@@ -6,9 +6,10 @@ it with ``numba.njit(cache=True)``; ``NUMBA_DISABLE_JIT=1`` in the environment r
 same source as plain Python (slow, but handy in a debugger).
 
 numba's on-disk cache does not notice when a function *called* by a cached function changes
-in another file, so the cache folder is named after a hash of every source file that
-compiled code comes from (this package, the batch engine and the pilot functions it
-compiles): editing any of them gives a fresh cache.
+in another file, nor a module constant that compiled code froze, so the cache folder is
+named after a hash of every source file of the package (compiled code reads functions and
+constants from model/, the batch engine, the pilots, state, units, the environment, the
+events and the control laws): editing any of them gives a fresh cache.
 """
 
 import glob
@@ -20,15 +21,12 @@ import numba
 _HERE = os.path.dirname(os.path.abspath(__file__))
 
 
-#: compiled code outside model/: the batch engine and the pilot functions it compiles
-_COMPILED_ELSEWHERE = ('campaign/batch.py', 'pilots/scripted.py', 'pilots/mapping.py')
-
-
 def _source_hash():
+    """First 12 hex digits of the SHA-1 over every ``*.py`` of the package (sorted paths)."""
     h = hashlib.sha1()
     pkg = os.path.dirname(_HERE)
-    for path in sorted(glob.glob(os.path.join(_HERE, '*.py'))) + [
-            os.path.join(pkg, f) for f in _COMPILED_ELSEWHERE]:
+    for path in sorted(glob.glob(os.path.join(pkg, '**', '*.py'), recursive=True)):
+        h.update(os.path.relpath(path, pkg).encode())
         with open(path, 'rb') as fh:
             h.update(fh.read())
     return h.hexdigest()[:12]

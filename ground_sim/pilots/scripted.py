@@ -387,6 +387,25 @@ def profile_rotation_speed(profile, aircraft):
     return rotation_speed(aircraft) if profile.v_r_kt is None else profile.v_r_kt * KT
 
 
+def lateral_rates(t, y_e, rates):
+    """
+    The lateral pilot's sample clock and lateral speed, updated in place.
+
+    ``rates`` is ``[t_prev, y_prev, vy]`` [s, m, m/s] (``t_prev`` NaN before the first
+    sample): a later sample sets ``vy`` to the backward difference of ``y_e`` [m]. Returns the
+    time since the previous sample [s] (0 at the first and at a repeated time). Plain floats,
+    compiled as it is by the batch engine.
+
+    """
+    dt = 0.0
+    if not math.isnan(rates[0]) and t > rates[0]:
+        dt = t - rates[0]
+        rates[2] = (y_e - rates[1]) / dt
+    rates[0] = t
+    rates[1] = y_e
+    return dt
+
+
 def lateral_demand(y_e, vy, psi, r, phi, p, trim, dt, k_psi, k_r, k_i, k_y, k_vy, psi_lim,
                    k_phi, k_p):
     """
@@ -486,8 +505,7 @@ class ScriptedPilot:
         self._theta0 = 0.0
         self._t_rot = None
         self._t_vr = None
-        self._prev_y = None
-        self._vy = 0.0
+        self._rates = [math.nan, 0.0, 0.0]     # lateral_rates: t_prev, y_prev, vy
         self._dt = 0.0
         self._pedal_trim = 0.0
         self._theta_int = 0.0
@@ -603,11 +621,7 @@ class ScriptedPilot:
         return out
 
     def _update_rates(self, s):
-        self._dt = 0.0
-        if self._prev_y is not None and s.t > self._prev_y[0]:
-            self._dt = s.t - self._prev_y[0]
-            self._vy = (s.y_e - self._prev_y[1]) / self._dt
-        self._prev_y = (s.t, s.y_e)
+        self._dt = lateral_rates(s.t, s.y_e, self._rates)
 
     def hold_output(self):
         """
@@ -637,8 +651,8 @@ class ScriptedPilot:
         g = self.profile.lateral
         if not g.enabled:
             return 0.0, 0.0
-        roll, yaw, self._pedal_trim = lateral_demand(s.y_e, self._vy, s.psi, s.r, s.phi, s.p,
-                                                     self._pedal_trim, self._dt,
+        roll, yaw, self._pedal_trim = lateral_demand(s.y_e, self._rates[2], s.psi, s.r, s.phi,
+                                                     s.p, self._pedal_trim, self._dt,
                                                      *lateral_gains(g))
         return roll, yaw
 
