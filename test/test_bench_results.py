@@ -223,12 +223,16 @@ def test_soak_memory_slope():
     assert soak.slope_per_min([(0, 1.0), (2, 1.0)], 0)['n'] == 2
 
 
-def _readme_and_campaign_result(name):
-    """(the README's text with its whitespace collapsed, doc/campaign/NAME as a dict)."""
+def _readme_text():
+    """The README's text with its whitespace collapsed (figures wrap across lines)."""
     with open(os.path.join(REPO, 'README.md'), encoding='utf-8') as fh:
-        text = ' '.join(fh.read().split())
+        return ' '.join(fh.read().split())
+
+
+def _readme_and_campaign_result(name):
+    """(:func:`_readme_text`, doc/campaign/NAME as a dict)."""
     with open(os.path.join(REPO, 'doc', 'campaign', name), encoding='utf-8') as fh:
-        return text, json.load(fh)
+        return _readme_text(), json.load(fh)
 
 
 def test_readme_campaign_figures_are_the_committed_results():
@@ -270,7 +274,8 @@ def test_readme_sensor_campaign_figures_are_the_committed_result():
             f"({cm(th[0])} to {cm(th[1])};") in text
     assert (f"with it off {cm(ff['slope']['theta_bias_deg'])} cm ({cm(tf[0])} to "
             f"{cm(tf[1])}:") in text
-    assert f"moves it {cm(fo['slope']['q_bias_deg_s'])} cm per deg/s" in text
+    assert (f"moves it {cm(fo['slope']['q_bias_deg_s'])} cm per deg/s through the SAS "
+            f"({cm(ff['slope']['q_bias_deg_s'])} cm with the protection off)") in text
     # the physics the paragraph claims: the attitude bias acts only through the protection
     assert th[0] > 0.0 and tf[0] < 0.0 < tf[1]
     pon, poff = fo['per_sd'], ff['per_sd']
@@ -282,3 +287,25 @@ def test_readme_sensor_campaign_figures_are_the_committed_result():
             f"{share:.0f} % of the rotation rate's effect off.") in text
     assert os.path.getsize(os.path.join(REPO, 'doc', 'campaign',
                                         'tail_strike_sensors_clearance_sensitivity.png')) > 5000
+
+
+def test_readme_cert_paragraph_is_the_committed_result():
+    """The cert paragraph's figures: bench/results/cert.json (`ground-sim cert all`)."""
+    text = _readme_text()
+    f = _result('cert')['figures']
+    r = f['results']
+    assert (f"V_MCG {r['v_mcg_kcas']:.1f} KCAS (the believed 737-800 figure is 105-110 kt: the "
+            "scripted pilot's pedal loop is strong), worst at aft CG and MTOW; "
+            f"V_MU {r['v_mu_kcas']:.0f} KCAS; dry V1 {r['v1_kcas']:.0f} KCAS with a "
+            f"{r['balanced_field_length_m']:.0f} m balanced field") in text
+    assert r['vmcg_critical_point'] == '33 % MAC, 79.0 t'        # the aft CG limit at MTOW
+    # symmetric: the same deviation after either engine's cut, and the report takes the left
+    dev = r['vmcg_engines_max_deviation_m']
+    assert dev['left'] == pytest.approx(dev['right'], abs=1e-9) and dev['left'] > 1.0
+    assert r['vmcg_critical_engine'] == 'left'
+    assert 'The model is symmetric, so neither engine is critical (the report says so and ' \
+        'takes the left).' in text
+    assert r['abuse_strikes_without_protection'] == ['rapid_full_aft']
+    assert r['abuse_strikes_with_protection'] == []
+    assert 'Only the full-aft rotation strikes the tail without protection' in text
+    assert f"`cert all` takes {f['total_s']['median']:.0f} s on 2 cores" in text

@@ -87,8 +87,9 @@ def test_linear_fit_slopes_intervals_and_coverage():
     assert fit['slope']['a'] == pytest.approx(-0.05, abs=1e-3)
     assert fit['slope']['b'] == pytest.approx(2e-5, abs=1e-6)
     assert fit['ci95']['a'][0] < -0.05 < fit['ci95']['a'][1]
-    sd_a = np.std(X[~np.isnan(X[:, 0]), 0])
-    assert fit['per_sd']['a'] == pytest.approx(fit['slope']['a'] * sd_a)
+    # per sd of a uniform on [-3, 3] (sd sqrt(3)): -0.05 * 1.732 = -0.0866
+    assert fit['per_sd']['a'] == pytest.approx(-0.05 * math.sqrt(3.0), rel=0.05)
+    assert fit['sd']['a'] == pytest.approx(math.sqrt(3.0), rel=0.05)
     assert fit['residual_sd'] == pytest.approx(0.01, rel=0.1) and fit['r_squared'] > 0.95
     # one regressor: the textbook interval
     one = linear_fit(x1[:, None], y, ['a'])

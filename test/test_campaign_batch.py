@@ -41,6 +41,21 @@ def aircraft():
     return ac, with_cg_shift(ac, 0.4, mass=62000.0)
 
 
+def assert_row_is_the_harness(b, i, sim, res):
+    """
+    Row ``i`` of the batch ``b`` equals the harness flight (its simulator ``sim`` and result
+    ``res``) bit for bit: events, all 18 states, the outputs, the steps and every recorded
+    channel over the same number of rows.
+    """
+    assert b.event_dict(i) == res.events, i
+    assert np.array_equal(b.xs[i], sim._xs) and np.array_equal(b.y[i], sim._y), i
+    assert b.steps[i] == round(sim.t / sim.dt), i
+    n = len(res.history['t'])
+    assert not np.isnan(b.record[i, :n, 0]).any() and np.isnan(b.record[i, n:, 0]).all(), i
+    for k, name in enumerate(RECORD):
+        assert np.array_equal(b.record[i, :n, k], res.history[name]), (i, name)
+
+
 def test_fbw_stick_equals_python():
     """The compiled stick equals pilots.scripted.fbw_stick over a grid, full aft included."""
     for theta in np.linspace(-0.05, 0.3, 41):
@@ -105,25 +120,16 @@ def test_batch_equals_single_harness(aircraft):
              (fwd, 4.0 * DEG, 15.0 * DEG, cfg, False), (ac, 3.0 * DEG, 15.0 * DEG, cfg, True)]
     b = fly_batch([c[0] for c in cases], [c[1] for c in cases], [c[2] for c in cases],
                   [c[3] for c in cases], full_aft=[c[4] for c in cases], record_every=10)
-    col = {n: i for i, n in enumerate(RECORD)}
     for i, (a, rate, target, law_cfg, full) in enumerate(cases):
         sim = rest_simulator(a)
         res = run_takeoff(a, rotation_rate=rate, target_pitch=target, sim=sim, full_aft=full,
                           law=PitchLaw(law_cfg, TailGeometry.from_aircraft(a)))
         assert b.reason[i] == 'screen_35ft' and res.reason == ''
-        assert b.event_dict(i) == res.events
-        assert np.array_equal(b.xs[i], sim._xs)             # all 18 states, bitwise
-        assert np.array_equal(b.y[i], sim._y)
-        assert b.steps[i] == round(sim.t / sim.dt)
+        assert_row_is_the_harness(b, i, sim, res)
         s = res.summary
         assert b.extremes[i, 1] == s['min_tail_clearance_m']
         assert b.extremes[i, 0] / DEG == s['max_pitch_deg']
         assert bool(b.protection_was_active[i]) == s['protection_was_active']
-        h = res.history
-        n = len(h['t'])
-        for name in RECORD:
-            assert np.array_equal(b.record[i, :n, col[name]], h[name]), name
-        assert np.all(np.isnan(b.record[i, n:, 0]))
     # the cases differ where they should: protection limits the fast rotation
     assert b.protection_was_active[3] and not b.protection_was_active[1]
     assert b.extremes[1, 1] < b.extremes[0, 1]
@@ -164,7 +170,8 @@ def test_shared_variants_equal_separate_flights(aircraft):
     assert np.isnan(f[[0, 3, 6, 1]]).all() and list(f[[2, 5, 8]]) == [10.0, 10.0, 10.0]
     assert 34600 < f[4] < shared.steps[4] and 34600 < f[7] < shared.steps[7]
     assert alone.flown_steps == alone.steps.sum()
-    assert shared.flown_steps < 0.75 * alone.flown_steps
+    # measured 0.683: the shared parts are flown once
+    assert shared.flown_steps / alone.flown_steps == pytest.approx(0.683, abs=0.005)
     with pytest.raises(ValueError, match='rows 0 and 1 share a group but differ in pilot'):
         fly_batch([ac, ac], [2.5 * DEG, 3.0 * DEG], 15.0 * DEG, cfg, share=[2], t_max=0.1)
 
@@ -290,8 +297,6 @@ def test_batch_environment_equals_the_harness():
     Wind, shear, turbulence, gusts, a wet runway, the airport and an engine cut, with the
     lateral pilot: each batch row equals run_takeoff with the scenario's Environment bitwise.
     """
-    from ground_sim.flight.environment import Environment
-    from ground_sim.flight.environment import pack_options
     from ground_sim.flight.environment import scenario_aircraft
     from ground_sim.flight.scenario_run import scenario_profile
     scs = [_windy(False), _windy(True), _windy(False)]
@@ -301,29 +306,22 @@ def test_batch_environment_equals_the_harness():
     lats = [lat, lat, None]
     b = fly_batch([ac] * 3, 2.5 * DEG, 12.0 * DEG, cfg, environment=scs, lateral=lats,
                   record_every=10, t_max=80.0)
-    col = {n: i for i, n in enumerate(RECORD)}
     for i, sc in enumerate(scs):
-        sim = rest_simulator(ac, **pack_options(sc))
-        res = run_takeoff(ac, rotation_rate=2.5 * DEG, target_pitch=12.0 * DEG, sim=sim,
-                          law=PitchLaw(cfg, TailGeometry.from_aircraft(ac)), t_max=80.0,
-                          environment=Environment(sc, ac.geometry.b), lateral=lats[i])
-        assert b.event_dict(i) == res.events
-        assert np.array_equal(b.xs[i], sim._xs) and np.array_equal(b.y[i], sim._y)
-        assert b.steps[i] == round(sim.t / sim.dt)
+        sim, res = _harness(ac, sc, cfg, lats[i], 2.5 * DEG, 12.0 * DEG)
+        assert_row_is_the_harness(b, i, sim, res)
         clearance = res.summary['min_tail_clearance_m']
         assert (math.isnan(b.extremes[i, 1]) if clearance is None
                 else b.extremes[i, 1] == clearance)
-        n = int(np.sum(~np.isnan(b.record[i, :, 0])))
-        for name in RECORD:
-            assert np.array_equal(b.record[i, :n, col[name]], res.history[name][:n]), name
     # the physics: the pilot holds the centre line in the crosswind (6.7 m measured), and
     # after the engine cut (21.8 m, a continued takeoff); without pedals the wind takes the
     # aircraft off the side of a wet runway (22.2 s measured)
     assert b.reason[:2] == ['screen_35ft', 'screen_35ft']
-    assert 3.0 < b.extremes[0, 2] < 12.0 and 12.0 < b.extremes[1, 2] < 30.0
-    assert b.reason[2] == 'runway excursion' and 18.0 < b.steps[2] * 1e-3 < 27.0
-    # the cut costs distance: 35 ft further down the runway
-    assert b.events[1, 3, 1] > b.events[0, 3, 1] + 300.0
+    assert b.extremes[0, 2] == pytest.approx(6.66, abs=0.05)
+    assert b.extremes[1, 2] == pytest.approx(21.78, abs=0.05)
+    assert b.reason[2] == 'runway excursion'
+    assert b.steps[2] * 1e-3 == pytest.approx(22.24, abs=0.05)
+    # the cut costs distance: 35 ft 1445 m further down the runway (2243 m -> 3688 m)
+    assert b.events[1, 3, 1] - b.events[0, 3, 1] == pytest.approx(1445.2, abs=5.0)
 
 
 def test_campaign_sensor_biases_on_the_batch_engine(tmp_path):
@@ -367,7 +365,8 @@ def test_campaign_sensor_biases_on_the_batch_engine(tmp_path):
         # a pitch attitude read 1.7 and 1.1 deg low: the protected rotation keeps 9.1 and
         # 8.1 cm less clearance (measured)
         if r['variant'] == 'protection_on':
-            assert 0.07 < f['min_tail_clearance_m'] - r['min_tail_clearance_m'] < 0.11
+            assert f['min_tail_clearance_m'] - r['min_tail_clearance_m'] == pytest.approx(
+                {0: 0.0911, 1: 0.0811}[r['run']], abs=0.005)
     # more events than the batch engine holds: refused, naming the key
     from ground_sim.campaign.spec import CampaignError
     events = ''.join(f'    - {{name: e{k}, trigger: {{kind: time_s, value: {k}.0}}, action: '
@@ -400,7 +399,9 @@ def test_reject_campaign_rows_on_the_batch_engine(tmp_path):
         assert r['stop_x_m'] == res.events['stop']['x_m'] and math.isnan(r['screen_35ft_x_m'])
     # a later reaction stops further down the runway
     (a, b) = sorted(rows, key=lambda r: r['reaction_delay_s'])
-    assert b['stop_x_m'] > a['stop_x_m'] + 40.0 * (b['reaction_delay_s'] - a['reaction_delay_s'])
+    per_s = (b['stop_x_m'] - a['stop_x_m']) / (b['reaction_delay_s'] - a['reaction_delay_s'])
+    # measured 96.5 m per s (the speed at the reject, about 75 m/s, plus the energy gained)
+    assert per_s == pytest.approx(96.5, abs=2.0)
 
 
 def _faulty(events, recognition=0.0):
@@ -465,17 +466,9 @@ def test_batch_events_equal_the_harness():
     full = [True, False, True, False, False, True, False]
     b = fly_batch([ac] * 7, 2.5 * DEG, 12.0 * DEG, cfg, environment=scs, lateral=lats,
                   record_every=10, t_max=80.0, full_aft=full)
-    col = {n: i for i, n in enumerate(RECORD)}
-    results = []
     for i, sc in enumerate(scs):
         sim, res = _harness(ac, sc, cfg, lats[i], 2.5 * DEG, 12.0 * DEG, full_aft=full[i])
-        results.append(res)
-        assert b.event_dict(i) == res.events, i
-        assert np.array_equal(b.xs[i], sim._xs) and np.array_equal(b.y[i], sim._y), i
-        assert b.steps[i] == round(sim.t / sim.dt)
-        n = int(np.sum(~np.isnan(b.record[i, :, 0])))
-        for name in RECORD:
-            assert np.array_equal(b.record[i, :n, col[name]], res.history[name][:n]), name
+        assert_row_is_the_harness(b, i, sim, res)
     assert b.reason == ['screen_35ft'] * 7
     clear, x35, psi = b.extremes[:, 1], b.events[:, 3, 1], b.extremes[:, 3] / DEG
     print('min tail clearance [m]', np.round(clear, 3), 'screen x [m]', np.round(x35, 1),
@@ -530,18 +523,12 @@ def test_batch_actuator_faults_rejects_and_inputs_equal_the_harness():
     lats = [lat] * n
     b = fly_batch([ac] * n, 2.5 * DEG, 12.0 * DEG, cfg, environment=scs, lateral=lats,
                   record_every=10, t_max=90.0)
-    col = {name: i for i, name in enumerate(RECORD)}
     res = []
     for i, sc in enumerate(scs):
         sim, r = _harness(ac, sc, cfg, lats[i], 2.5 * DEG, 12.0 * DEG, t_max=90.0)
         res.append(r)
-        assert b.event_dict(i) == r.events, i
-        assert np.array_equal(b.xs[i], sim._xs) and np.array_equal(b.y[i], sim._y), i
-        assert b.steps[i] == round(sim.t / sim.dt), i
+        assert_row_is_the_harness(b, i, sim, r)
         assert b.reason[i] == (r.reason or 'screen_35ft'), (i, b.reason[i], r.reason)
-        m = int(np.sum(~np.isnan(b.record[i, :, 0])))
-        for name in RECORD:
-            assert np.array_equal(b.record[i, :m, col[name]], r.history[name][:m]), (i, name)
     ev = [set(r.events) for r in res]
     stop = [r.events.get('stop', {}).get('x_m') for r in res]
     x35 = b.events[:, 3, 1]

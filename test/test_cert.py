@@ -278,7 +278,8 @@ def test_balanced_crossing_and_heavier_is_longer(pool, normal):
             rel=1e-4)
         assert d['v2_ge_1_13_v_sr'] and d['v2_ge_1_10_v_mca']
     heavy, lite = r['surfaces']['dry'], r_light['surfaces']['dry']
-    # measured: 2312 m at 79 t
+    # measured: 2312 m at 79 t with this test's 5 V1 points and V_MCG 100 kt (the committed
+    # cert benchmark's 7 points and searched V_MCG, which the README quotes: 2303.3 m)
     assert heavy['balanced_field_length_m'] == pytest.approx(2312.0, abs=25.0)
     assert heavy['balanced_field_length_m'] > lite['balanced_field_length_m'] + 200.0
     assert heavy['tod_aeo_m'] > lite['tod_aeo_m']
@@ -303,8 +304,17 @@ def test_protection_removes_the_abuse_tail_strikes(pool, normal):
     off = rows[('rapid_full_aft', False)]['min_tail_clearance_m']
     on = rows[('rapid_full_aft', True)]['min_tail_clearance_m']
     assert off == pytest.approx(-0.015, abs=0.005) and on == pytest.approx(0.36, abs=0.02)
-    assert r['strikes_without_protection'] and not r['strikes_with_protection']
+    assert r['strikes_without_protection'] == ['rapid_full_aft']
+    assert not r['strikes_with_protection']
     assert r['strikes_removed'] == r['strikes_without_protection']
+    # the protection lowers no case's clearance (README), and the nose-down mistrim is the
+    # case beyond the 1 % distance rule
+    for case in {c for c, _ in rows}:
+        assert rows[(case, True)]['min_tail_clearance_m'] >= \
+            rows[(case, False)]['min_tail_clearance_m'] - 1e-3, case
+    pen = {c: rows[(c, True)]['distance_penalty_pct'] for c, _ in rows}
+    assert {c for c, p in pen.items() if p > 1.0} == {'mistrim_nose_down'}
+    assert pen['mistrim_nose_down'] == pytest.approx(6.07, abs=0.1)     # measured 6.07 %
     for (case, prot), c in rows.items():
         assert c['v_35ft_kcas'] > 150.0 and c['distance_penalty_pct'] is not None, case
     # the JSON of issue 12: abuse is the list of cases with its keys

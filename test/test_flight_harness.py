@@ -294,3 +294,27 @@ def test_environment_measurements_bias_what_the_law_sees_only(sim):
     assert base.summary['min_tail_clearance_m'] == pytest.approx(0.36, abs=0.05)
     assert biased.summary['min_tail_clearance_m'] > base.summary['min_tail_clearance_m'] + 0.3
     assert biased.summary['liftoff_after_v_r_s'] > base.summary['liftoff_after_v_r_s'] + 0.1
+
+
+def test_direct_law_rotation_delay_and_fbw_only_options():
+    """
+    run_takeoff in direct law also delays the rotation (the nose wheel lifts later by about
+    the delay); the lateral pilot and full aft stick need the pitch law: ValueError.
+    """
+    ac = load_aircraft()
+    res = [run_takeoff(ac, rotation_rate=3.0 * DEG, target_pitch=12.0 * DEG,
+                       rotation_delay=d) for d in (0.0, 1.0)]
+    nose = [r.events['nose_wheel_liftoff']['t_s'] - r.events['v_r']['t_s'] for r in res]
+    print('direct law: nose wheel after V_R [s]', nose)
+    assert nose[1] - nose[0] == pytest.approx(0.929, abs=0.01)     # measured 0.391 -> 1.320 s
+    assert res[0].events['v_r'] == res[1].events['v_r']     # the same roll up to V_R
+    with pytest.raises(ValueError, match='need a pitch law'):
+        run_takeoff(ac, full_aft=True, t_max=0.01)
+    with pytest.raises(ValueError, match='need a pitch law'):
+        run_takeoff(ac, lateral=load_profile('normal_takeoff_fbw').lateral, t_max=0.01)
+
+
+def test_normal_takeoff_fbw_reaches_35_ft_9_8_s_after_v_r():
+    """The README's figure: the 8 deg target of normal_takeoff_fbw, 35 ft 9.8 s after V_R."""
+    res = fly(load_profile('normal_takeoff_fbw'))
+    assert res.flight_summary['screen_35ft_after_v_r_s'] == pytest.approx(9.77, abs=0.05)

@@ -338,7 +338,7 @@ def test_atmos_04_sphere_with_drag():
 
     Round non-rotating Earth with 1/r^2 gravity and the US 1976 atmosphere in the reference;
     our model has constant gravity and reads the ISA at the geometric height (the ISA
-    takes geopotential altitude: 0.16 % less density at 9 km). An independent 1-DOF drop
+    takes geopotential altitude: 0.15 % less density at 9 km). An independent 1-DOF drop
     (written here, with the reference's 1/r^2 gravity and the US 1976 density at the
     geopotential altitude) reproduces NESC to 0.3 mm (measured); the same 1-DOF drop with
     the model's two simplifications gives the model-form term (0.72 m at 30 s). The model
@@ -410,3 +410,13 @@ def test_sphere_reaches_terminal_velocity():
     assert lag / v_t == pytest.approx(8.5e-4, rel=0.05)
     assert sink == pytest.approx(v_t + lag, rel=LAG_REL)
     assert abs(out[X.U_B]) < 1e-12 and abs(out[X.V_B]) < 1e-12
+
+
+def test_isa_at_geometric_height_costs_0_15_percent_of_density_at_9_km():
+    """The README's simplification: the ISA read at the geometric height, not geopotential."""
+    r_earth = 6356766.0                      # [m] the US 1976 standard's Earth radius
+    z = 9000.0                               # [m] geometric height
+    h = r_earth * z / (r_earth + z)          # [m] its geopotential altitude
+    loss = 1.0 - isa(z)[2] / isa(h)[2]
+    assert 100.0 * loss == pytest.approx(0.153, abs=0.002)
+    assert 1.0 - isa(10.0)[2] / isa(r_earth * 10.0 / (r_earth + 10.0))[2] < 1e-6   # a runway

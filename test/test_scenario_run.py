@@ -69,14 +69,17 @@ def test_late_rotation_and_no_lateral_pilot():
     # the nose wheel lifts 0.95 s later (measured): with more speed it unloads sooner
     lag = (ev['nose_wheel_liftoff']['t_s'] - ev0['nose_wheel_liftoff']['t_s'])
     assert lag == pytest.approx(0.95, abs=0.02)
-    # the aircraft gains speed meanwhile: lift-off later by less than the delay, further on
-    assert 0.5 < ev['main_gear_liftoff']['t_s'] - ev0['main_gear_liftoff']['t_s'] < 1.0
-    assert ev['main_gear_liftoff']['x_m'] > ev0['main_gear_liftoff']['x_m'] + 50.0
+    # the aircraft gains speed meanwhile: lift-off 0.78 s later (less than the delay), 68 m on
+    lag = ev['main_gear_liftoff']['t_s'] - ev0['main_gear_liftoff']['t_s']
+    assert lag == pytest.approx(0.78, abs=0.02)
+    assert ev['main_gear_liftoff']['x_m'] - ev0['main_gear_liftoff']['x_m'] == pytest.approx(
+        68.3, abs=1.0)
     wind = replace(sc.wind, speed_kt=15.0, from_deg=90.0)
     held = run_scenario(replace(sc, wind=wind))
     free = run_scenario(replace(sc, wind=wind, pilot=replace(sc.pilot, lateral='none')))
-    assert held.summary['max_lateral_deviation_m'] < 0.5 * free.summary[
-        'max_lateral_deviation_m']
+    # measured: 8.9 m held by the pedals, 22.5 m without them
+    assert held.summary['max_lateral_deviation_m'] == pytest.approx(8.94, abs=0.1)
+    assert free.summary['max_lateral_deviation_m'] == pytest.approx(22.54, abs=0.1)
 
 
 def test_same_scenario_same_seed_bit_identical():
@@ -125,6 +128,13 @@ def test_rejected_takeoffs_dry_and_wet():
     early = (h['t'] > t_v1 + 0.05) & (h['t'] < t_v1 + 0.9)
     assert early.any() and np.all(h['brake'][early] == 1.0)
     assert h['v_cal'][early][0] / KT > AUTOBRAKE_FIRE_KT
+    # without the autobrake the same window has no braking, and the stop is 68 m further
+    sc = load_scenario('dry_rto')
+    manual = run_scenario(replace(sc, aircraft=replace(sc.aircraft, autobrake_rto=False)))
+    h = manual.history
+    early = (h['t'] > t_v1 + 0.05) & (h['t'] < t_v1 + 0.9)
+    assert early.any() and np.all(h['brake'][early] == 0.0)
+    assert manual.summary['stop_x_m'] - dry.summary['stop_x_m'] == pytest.approx(68.2, abs=1.0)
 
 
 def test_runway_and_air_lengthen_the_takeoff():
@@ -152,7 +162,7 @@ def test_elevator_jam_and_sensor_bias():
     t_jam = jam.fired['elevator_jam']['t_action_s']
     after = h['t'] > t_jam + 0.1
     assert np.ptp(h['delta_e'][after]) < 1e-6            # the elevator stays where it was
-    assert jam.summary['max_pitch_deg'] > 15.0           # it keeps pitching up
+    assert jam.summary['max_pitch_deg'] == pytest.approx(15.8, abs=0.05)   # keeps pitching up
     bias = flown('sensor_bias').summary
     sc = load_scenario('sensor_bias')
     clean = run_scenario(replace(sc, events=())).summary
