@@ -56,7 +56,12 @@ def main(argv=None):
         workers = res['workers']
         key = {'v_mcg_kcas': res['vmcg']['v_mcg_kcas'], 'v1_kcas': res['field']['v1_kcas'],
                'balanced_field_length_m': res['field']['balanced_field_length_m'],
-               'v_mu_kcas': res['vmu']['v_mu_kcas']}
+               'v_mu_kcas': res['vmu']['v_mu_kcas'],
+               'vmcg_critical_point': res['vmcg']['critical_point'],
+               'vmcg_critical_engine': res['vmcg']['critical_engine'],
+               'vmcg_engines_max_deviation_m': res['vmcg']['engines_max_deviation_m'],
+               'abuse_strikes_without_protection': res['abuse']['strikes_without_protection'],
+               'abuse_strikes_with_protection': res['abuse']['strikes_with_protection']}
     figures = {'parts': {p: {'wall_s': spread(walls[p]), 'runs': runs[p],
                              's_per_run': spread([w / runs[p] for w in walls[p]])}
                          for p in PARTS},
