@@ -68,9 +68,10 @@ def test_fly_and_up_agree_on_the_takeoff_events(tmp_path, capsys):
     # the distance from V_R to lift-off: the brake release itself waits for the pilot node's
     # Joy, which arrives later in simulation time the faster the simulator runs (the whole
     # roll then shifts); from V_R on the law is in lockstep. The flight log joins the state
-    # to the outputs by stamp (measured 0.00 m apart in 3 runs under full CPU load; a lift-off
-    # one 10 ms sample later is 0.9 m); joined by arrival, a late state under load put x_e at
-    # V_R 10 m short (one CI run: 312.5 m vs 302.2 m)
+    # to the outputs by stamp and interpolates a state the transport dropped (measured 0.00 m
+    # apart under full CPU load; a lift-off one 10 ms sample later is 0.9 m): joined by
+    # arrival, a late state put x_e at V_R 10 m short (a CI run: 312.5 m vs 302.2 m); held
+    # over dropped states, 4.9 m (another: 307.0 m)
     for r in (up, off):
         r['vr_to_liftoff_m'] = r['events']['main_gear_liftoff']['x_m'] - r['events']['v_r']['x_m']
     print(f"V_R to lift-off: up {up['vr_to_liftoff_m']:.2f} m, fly {off['vr_to_liftoff_m']:.2f} m")

@@ -90,6 +90,18 @@ def test_flight_log_joins_topics_by_stamp_not_by_arrival():
     assert list(h['v_cal']) == [50.0, 51.0, 52.0, 53.0, 54.0, 55.0]
     # a name missing from later samples holds its last stamped value
     assert list(h['theta']) == [0.1] * 6
+    # a state the transport dropped: x_e (continuous) interpolated between its neighbours,
+    # the law's status (discrete) held
+    log3 = FlightLog()
+    for k, t in enumerate([0.0, 0.01, 0.02, 0.03]):
+        log3.on_vector('/ground_sim/outputs', t, ['v_cal'], [50.0])
+        if k != 2:
+            log3.on_vector('/ground_sim/state', t, ['x_e'], [80.0 * t + 5.0 * t * t])
+            log3.on_vector('/fbw/status', t, ['protection_active'], [float(k)])
+    h3 = log3.history()
+    assert h3['x_e'][2] == pytest.approx(0.5 * (80.0 * 0.01 + 5e-4 + 80.0 * 0.03 + 45e-4))
+    assert h3['x_e'][1] == 80.0 * 0.01 + 5.0 * 0.01 * 0.01       # a sample's own value, exact
+    assert list(h3['protection_active']) == [0.0, 1.0, 1.0, 3.0]
     # a row before a topic's first sample is NaN
     log2 = FlightLog()
     log2.on_vector('/ground_sim/outputs', 0.0, ['v_cal'], [1.0])

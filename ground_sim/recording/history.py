@@ -34,7 +34,7 @@ def _topics(history):
     for ch in CHANNELS:
         if ch == 't' or ch == 'theta_ref' or ch not in history:
             continue
-        topic, name = SOURCES.get(ch, (OUTPUTS_TOPIC, ch))
+        topic, name = SOURCES.get(ch, (OUTPUTS_TOPIC, ch, True))[:2]
         topics.setdefault(topic, []).append((name, ch))
     return topics
 
