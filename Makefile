@@ -15,7 +15,7 @@ DEMO_DOMAIN ?= $(or $(ROS_DOMAIN_ID),42)
 export PYTHONDONTWRITEBYTECODE :=
 export MPLBACKEND := Agg
 
-.PHONY: venv demo report test test-fast test-client bench soak lint clean
+.PHONY: venv demo report test test-fast test-client bench soak campaign-results lint clean
 
 venv: $(STAMP)
 
@@ -66,6 +66,12 @@ soak: $(STAMP)
 	bash bench/isolated.sh $(PY) bench/bench_soak.py --minutes $(SOAK_MINUTES) --progress \
 	  $(BENCH_ARGS)
 	$(PY) bench/readme_tables.py
+
+# The committed campaign results under doc/campaign (500 runs each, a minute or two; on a
+# clean tree: the results record their commit, and test/test_committed_results.py re-flies
+# their first runs).
+campaign-results: $(STAMP)
+	$(PY) bench/committed_campaigns.py
 
 lint: $(STAMP)
 	$(PY) -m flake8 ground_sim test bench setup.py

@@ -98,7 +98,8 @@ def machine_facts():
     dict
         ``cpu_model``, ``cores``, ``python``, ``packages`` (version of each of
         ``PACKAGES``, None when not installed), ``date_utc`` (ISO 8601), ``git_commit``,
-        ``git_dirty`` (uncommitted changes under ground_sim/, bench/ or config/),
+        ``git_dirty`` (uncommitted changes under ground_sim/, bench/ but its results/, config/
+        or in setup.py),
         ``platform`` and ``load_average_1min_start`` (1-minute load average now [-]).
 
     """
@@ -112,7 +113,9 @@ def machine_facts():
             packages[name] = importlib.metadata.version(name)
         except importlib.metadata.PackageNotFoundError:
             packages[name] = None
-    status = _git('status', '--porcelain', '--', 'ground_sim', 'bench', 'config')
+    # the results a benchmark run writes (bench/results/) do not make the code dirty
+    status = _git('status', '--porcelain', '--', 'ground_sim', 'bench', 'config', 'setup.py',
+                  ':(exclude)bench/results')
     return {
         'cpu_model': _cpu_model(),
         'cores': os.cpu_count(),

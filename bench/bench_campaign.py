@@ -28,9 +28,11 @@ Same engine, different weather
     ``config/campaigns/tail_strike_gusty.yaml`` (wind, shear, gusts, wet runways) cut to
     ``CAMPAIGN_RUNS`` runs on 2 workers.
 
-Goals: batch >= 10x JSBSim bare (2 threads, medians); the 10 000-takeoff campaign <= 300 s;
-2 workers >= 1.6x 1 worker. The machine has 2 cores shared with other work: the load average
-is in the machine facts.
+Campaign timings are the median of ``CAMPAIGN_REPEATS`` (3) runs; the 10 000-takeoff campaign
+(five minutes) runs once. Goals (JSBSim ratios on the medians): the batch >= 5x JSBSim bare
+per thread and >= 10x on 2 threads; the shipped campaign end to end (2 workers) >= 8x; the
+10 000-takeoff campaign <= 300 s; 2 workers >= 1.6x 1 worker. The machine has 2 cores shared
+with other work: the load average is in the machine facts.
 """
 
 import sys
@@ -52,6 +54,7 @@ N_BATCH = 1000         # aircraft of the throughput batch
 T_ROLL = 8.0           # [s] simulated time of each aircraft of the throughput batch
 N_TAKEOFF = 100        # whole takeoffs of the takeoff batch
 REPEATS = 3
+CAMPAIGN_REPEATS = 3   # campaign timings: the median of 3
 JSBSIM_REPEATS = 3
 JSBSIM_SECONDS = 20.0  # [s] simulated roll per JSBSim call
 CAMPAIGN_RUNS = 60     # runs (x 2 variants) of the Dask campaign
@@ -95,8 +98,23 @@ def bench_takeoffs():
             'aircraft_steps_per_s': float(b.steps.sum()) / b.wall_s}
 
 
-def bench_campaign(workers, name='tail_strike', runs=CAMPAIGN_RUNS, chunk_runs=10):
-    """A shipped batch campaign cut to ``runs`` runs on ``workers`` Dask workers."""
+def bench_campaign(workers, name='tail_strike', runs=CAMPAIGN_RUNS, chunk_runs=10,
+                   repeats=CAMPAIGN_REPEATS):
+    """
+    A shipped batch campaign cut to ``runs`` runs on ``workers`` Dask workers, ``repeats``
+    times: the figures of the first run, the timings as spreads over the repeats.
+
+    """
+    runs_ = [_campaign_once(workers, name, runs, chunk_runs) for _ in range(repeats)]
+    out = dict(runs_[0])
+    for key in ('wall_s', 'aircraft_steps_per_s', 'takeoff_steps_per_s'):
+        out[key] = spread(r[key] for r in runs_)
+    out['repeats'] = repeats
+    return out
+
+
+def _campaign_once(workers, name, runs, chunk_runs):
+    """One run of :func:`bench_campaign` (its figures, timings as plain numbers)."""
     from ground_sim.campaign.runner import run_campaign
     from ground_sim.campaign.spec import load_campaign
     t0 = time.perf_counter()
@@ -173,25 +191,33 @@ def main(argv=None):
     r2 = b2['aircraft_steps_per_s']['median'] / jsb_rate
     if small:
         big_run = None
-        big = BIG_CAMPAIGN * c2['mean_steps_per_takeoff'] / c2['takeoff_steps_per_s'] + start
+        big = (BIG_CAMPAIGN * c2['mean_steps_per_takeoff']
+               / c2['takeoff_steps_per_s']['median'] + start)
     else:
-        big_run = bench_campaign(2, runs=BIG_RUNS, chunk_runs=50)
-        big = big_run['wall_s']
-    scaling = c2['aircraft_steps_per_s'] / c1['aircraft_steps_per_s']
+        # one run: five minutes each (the smaller campaigns are the median of 3)
+        big_run = bench_campaign(2, runs=BIG_RUNS, chunk_runs=50, repeats=1)
+        big = big_run['wall_s']['median']
+    scaling = c2['aircraft_steps_per_s']['median'] / c1['aircraft_steps_per_s']['median']
+    r_campaign = c2['aircraft_steps_per_s']['median'] / jsb_rate
     thread_scaling = b2['aircraft_steps_per_s']['median'] / b1['aircraft_steps_per_s']['median']
     figures = {'dt_s': DT, 'batch_1_thread': b1, 'batch_2_threads': b2, 'jsbsim': jsb,
                'takeoffs_2_threads': tk, 'campaign_1_worker': c1, 'campaign_2_workers': c2,
                'cluster_start_s': start,
                'ratios': {'batch_1_thread_vs_jsbsim_bare': r1,
                           'batch_2_threads_vs_jsbsim_bare': r2,
+                          'campaign_2_workers_vs_jsbsim_bare': r_campaign,
                           'threads_2_vs_1': thread_scaling, 'workers_2_vs_1': scaling},
                'campaign_gusty_2_workers': gusty, 'campaign_10k': big_run,
                'campaign_10k_takeoffs_s': big,
                'campaign_10k_measured': big_run is not None,
                'limits': LIMITS, 'tried': TRIED}
     goals = [
+        goal('batch_per_thread_vs_jsbsim', r1 >= 5.0, round(r1, 2),
+             '>= 5x JSBSim bare (1 thread each)', 'x'),
         goal('batch_vs_jsbsim', r2 >= 10.0, round(r2, 2), '>= 10x JSBSim bare (2 threads)',
              'x'),
+        goal('campaign_vs_jsbsim', r_campaign >= 8.0, round(r_campaign, 2),
+             '>= 8x JSBSim bare (the campaign end to end, 2 workers)', 'x'),
         goal('campaign_10k_s', big <= 300.0, round(big, 1), '<= 300 s (2 workers, '
              + ('projected)' if small else 'measured)'), 's'),
         goal('workers_2_vs_1', scaling >= 1.6, round(scaling, 2), '>= 1.6x', 'x'),
@@ -202,17 +228,20 @@ def main(argv=None):
                     ('JSBSim 737 bare steps/s', jsb_rate),
                     ('batch (2 threads) / JSBSim', r2),
                     ('takeoffs/s, 2 threads', tk['takeoffs_per_s']),
-                    ('campaign 1 worker, aircraft-steps/s', c1['aircraft_steps_per_s']),
-                    ('campaign 2 workers, aircraft-steps/s', c2['aircraft_steps_per_s']),
-                    ('campaign 2 workers, takeoff-steps/s', c2['takeoff_steps_per_s']),
+                    ('campaign 1 worker, aircraft-steps/s',
+                     c1['aircraft_steps_per_s']['median']),
+                    ('campaign 2 workers, aircraft-steps/s',
+                     c2['aircraft_steps_per_s']['median']),
+                    ('campaign 2 workers, takeoff-steps/s', c2['takeoff_steps_per_s']['median']),
                     ('gusty campaign 2 workers, aircraft-steps/s',
-                     gusty['aircraft_steps_per_s']),
+                     gusty['aircraft_steps_per_s']['median']),
                     ('10 000-takeoff campaign [s]', big)):
         print(f'| {name} | {v:.4g} |')
     print(json.dumps(figures, indent=1, default=str))
     return write_result('campaign', '.venv/bin/python bench/bench_campaign.py'
                         + (' --provisional' if provisional else ''), figures, goals,
-                        {'batch': REPEATS, 'jsbsim': JSBSIM_REPEATS, 'campaign': 1}, machine,
+                        {'batch': REPEATS, 'jsbsim': JSBSIM_REPEATS,
+                         'campaign': CAMPAIGN_REPEATS, 'campaign_10k': 1}, machine,
                         provisional=provisional,
                         settings={'dt_s': DT, 'n_batch': N_BATCH, 't_roll_s': T_ROLL,
                                   'n_takeoff': N_TAKEOFF, 'campaign_runs': CAMPAIGN_RUNS})

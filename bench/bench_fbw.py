@@ -44,8 +44,8 @@ this bench's node)
     A step whose state did not arrive within ``STEP_TIMEOUT`` (a missed step) stays in the
     percentiles: each stage it did not complete counts as its lower bound, the time from
     the stage's start to the end of the window (the whole timeout for a stage that starts at
-    ``t0``); ``missed`` counts them. Goals: no missed step, and stick to state p99 below
-    ``LATENCY_GOAL_MS``.
+    ``t0``); ``missed`` counts them. Goals: no missed step, and stick to state p99 within
+    :func:`latency_goal_ms` (one loop period + 2 ms below 500 Hz, 5 ms from 500 Hz on).
 
 Step costs are the median and range of ``REPEATS`` repeats. Writes
 ``bench/results/fbw.json``; ``--provisional`` marks a short run on a busy machine.
@@ -75,7 +75,20 @@ N_STEP = 20_000
 N_TICK = 2_000
 STICK = 0.5                   # [-] aft stick of the step
 STEP_TIMEOUT = 0.2            # [s] wall time a step may take to show up
-LATENCY_GOAL_MS = 5.0         # [ms] goal: stick to sim state, p99
+LATENCY_GOAL_MS = 5.0         # [ms] goal: stick to sim state, p99, at 500 Hz and above
+LATENCY_MARGIN_MS = 2.0       # [ms] goal below 500 Hz: one sim loop period plus this
+
+
+def latency_goal_ms(rate_hz):
+    """
+    The stick-to-state p99 goal [ms] at a sim loop of ``rate_hz`` [Hz].
+
+    The state that carries a command leaves at the next sim tick, 0 to one period later,
+    so no loop can do better than one period: below 500 Hz the goal is one period plus
+    ``LATENCY_MARGIN_MS`` (12 ms at 100 Hz); from 500 Hz on it is ``LATENCY_GOAL_MS``.
+
+    """
+    return LATENCY_GOAL_MS if rate_hz >= 500 else 1e3 / rate_hz + LATENCY_MARGIN_MS
 
 
 def _median_us(fn, number):
@@ -439,8 +452,9 @@ def main(argv=None):
         goals = [goal('no_missed_steps', lat['missed'] == 0, lat['missed'], '0', 'steps'),
                  goal('no_sim_overruns', lat['sim_loop']['overruns'] == 0,
                       lat['sim_loop']['overruns'], '0', 'overruns'),
-                 goal('stick_to_state_p99', p99 < LATENCY_GOAL_MS, round(p99, 2),
-                      f'< {LATENCY_GOAL_MS:g}', 'ms')]
+                 goal('stick_to_state_p99', p99 <= latency_goal_ms(args.rate), round(p99, 2),
+                      f'<= {latency_goal_ms(args.rate):g}' + (
+                          ' (one loop period + 2)' if args.rate < 500 else ''), 'ms')]
     print(json.dumps(result))
     command = '.venv/bin/python bench/bench_fbw.py' + (
         f' --steps {args.steps}' if args.steps != 150 else '') + (

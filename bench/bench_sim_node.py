@@ -96,7 +96,8 @@ def period_stats(times, period):
     Returns
     -------
     dict
-        ``rate_hz`` and ``period_error_ms`` (p50, p99, max).
+        ``rate_hz``, ``ticks``, ``period_error_ms`` (p50, p99, max) and ``late_ticks`` (the
+        intervals longer than two periods: a tick late by more than a period).
 
     """
     t = np.asarray(times, dtype=float)
@@ -105,7 +106,8 @@ def period_stats(times, period):
     err = np.abs(np.diff(t) - period) * 1e3
     return {'rate_hz': (t.size - 1) / (t[-1] - t[0]), 'ticks': int(t.size),
             'period_error_ms': [float(np.percentile(err, 50)), float(np.percentile(err, 99)),
-                                float(err.max())]}
+                                float(err.max())],
+            'late_ticks': int((err > period * 1e3).sum())}
 
 
 def bare_timer_main(rate, executor, start_at, seconds):

@@ -37,6 +37,10 @@ Memory
     its peak RSS only.
 CPU
     (utime + stime) of each process over its life in the run, % of one core.
+The control
+    A bare rclpy timer node (``bench_sim_node.py --bare-timer``: no work, the same executor)
+    at the sim's 100 Hz in the same window: its period errors and the ticks it was late by
+    more than a period say how much of the sim's lateness the machine itself caused.
 
 Goals: 0 overruns, 0 slips, 0 lost, every takeoff completed (pilot exit 0, at least one),
 and flat memory (each long-lived process's slope below ``MEMORY_SLOPE_GOAL`` MiB/min).
@@ -49,12 +53,15 @@ import argparse
 import os
 import shutil
 import struct
+import subprocess
 import sys
 import tempfile
 import time
 
 from _common import goal
+from _common import HERE
 from _common import machine_facts
+from _common import REPO
 from _common import write_result
 
 CLK_TCK = os.sysconf('SC_CLK_TCK')
@@ -62,6 +69,8 @@ SAMPLE_PERIOD = 2.0           # [s] RSS and CPU sampling
 WARMUP_FRACTION = 0.2         # [-] of the run left out of the memory slope (at most 60 s)
 MEMORY_SLOPE_GOAL = 0.5       # [MiB/min] "flat": largest slope of a long-lived process
 PROFILE = 'normal_takeoff_fbw'
+BARE_RATE_HZ = 100            # [Hz] the bare-timer control (the sim's loop rate)
+BARE_DELAY = 2.0              # [s] from the clock start to the control's window
 LONG_LIVED = ('sim_node', 'fbw_node', 'recorder')
 FBW_TOPICS = ('/ground_sim/cmd/surfaces', '/fbw/status')
 #: latched topics, published once per scenario load, not on the publication grid
@@ -352,6 +361,7 @@ def run(args, work):
     takeoffs, pilot_codes, resets_failed = 0, [], []
     reason = ''
     t_run = None
+    bare = None
     try:
         for name, argv in cmds.items():
             children.start(name, argv)
@@ -370,6 +380,8 @@ def run(args, work):
         t_run = time.monotonic()
         sampler = Sampler(t_run)
         t_end = t_run + 60.0 * args.minutes
+        # the control: a bare rclpy timer (no work) at the sim's loop rate in this window
+        bare = bare_timer(env, BARE_DELAY, 60.0 * args.minutes - BARE_DELAY - 1.0)
         next_sample = 0.0
         pilot_runs = 0
         while time.monotonic() < t_end:
@@ -401,9 +413,12 @@ def run(args, work):
                           f'overruns {watcher.diag.get("overruns_total", "?")}', flush=True)
         reason = reason or f'time up ({args.minutes:g} min)'
         wall = time.monotonic() - t_run
+        bare_fig = bare_result(bare)
         sampler.sample(children.procs)
         watcher.spin_for(1.5)       # the last /diagnostics window
     finally:
+        if bare is not None and bare.poll() is None:
+            bare.kill()
         codes = children.stop(['scripted_pilot', 'fbw_node', 'sim_node', 'recorder'])
         watcher.node.destroy_node()
         rclpy.try_shutdown()
@@ -424,10 +439,34 @@ def run(args, work):
                  'worst_tick_work_max_ms': watcher.worst['tick_work_max_ms'],
                  'worst_lateness_max_ms': watcher.worst['lateness_max_ms'],
                  'diagnostics_received': watcher.diag_count},
+        'bare_timer': bare_fig,
         'messages': losses,
         'memory_warmup_s': warmup, 'memory': memory, 'cpu_percent': cpu,
         'mcap_bytes': os.path.getsize(record),
     }
+
+
+def bare_timer(env, delay, seconds):
+    """
+    Start the control: ``bench_sim_node.py``'s bare rclpy timer node (no work) at the sim's
+    100 Hz loop rate, measuring from ``delay`` [s] from now for ``seconds`` [s].
+
+    """
+    return subprocess.Popen(
+        [sys.executable, os.path.join(HERE, 'bench_sim_node.py'), '--bare-timer',
+         str(BARE_RATE_HZ), '--executor', 'events', '--start-at',
+         repr(time.time() + delay), '--seconds', repr(seconds)],
+        env=env, cwd=REPO, stdout=subprocess.PIPE, text=True)
+
+
+def bare_result(proc, timeout=90.0):
+    """The bare timer's figures (its last JSON line), or {'error': ...}."""
+    import json
+    try:
+        out, _ = proc.communicate(timeout=timeout)
+        return json.loads(out.strip().splitlines()[-1])
+    except (subprocess.TimeoutExpired, ValueError, IndexError) as exc:
+        return {'error': f'{type(exc).__name__}: {exc}'}
 
 
 def goals_of(res):
@@ -473,6 +512,11 @@ def table(res):
              f'loop: overruns {loop["overruns_total"]}, slips {loop["slips_total"]}, worst tick '
              f'{loop["worst_tick_work_max_ms"]:.2f} ms, worst lateness '
              f'{loop["worst_lateness_max_ms"]:.2f} ms']
+    bare = res.get('bare_timer', {})
+    if 'period_error_ms' in bare:
+        lines.append(f'bare rclpy timer, same window: {bare["rate_hz"]:.2f} Hz, period error '
+                     'p50 / p99 / max ' + ' / '.join(f'{v:.3f}' for v in bare['period_error_ms'])
+                     + f' ms, {bare["late_ticks"]} ticks late by more than a period')
     for who in ('sim', 'fbw'):
         m = msgs[who]
         lines.append(f'{who} messages: published {m["published"]}, recorded {m["recorded"]}, '

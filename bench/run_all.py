@@ -2,8 +2,9 @@
 Run every benchmark under bench/ in turn (``make bench``): each writes bench/results/<name>.json.
 
 ``bench_soak.py`` (10 minutes) is left out: ``make soak`` runs it. ``--provisional`` is passed
-on to every benchmark (a short or busy-machine run). Then ``bench/readme_tables.py``
-regenerates the README's benchmark section from the result files.
+on to every benchmark (a short or busy-machine run). First ``ground-sim warmup``
+compiles the physics; then each benchmark; then ``bench/readme_tables.py`` regenerates
+doc/benchmarks.md from the result files.
 """
 
 import glob
@@ -33,7 +34,8 @@ def main(argv=None):
 
     """
     argv = sys.argv[1:] if argv is None else argv
-    rc = 0
+    # compile the physics first (with its progress line), so that no benchmark times it
+    rc = subprocess.call([sys.executable, '-m', 'ground_sim.cli', 'warmup'])
     for path in sorted(glob.glob(os.path.join(HERE, 'bench_*.py'))):
         if os.path.basename(path) in SEPARATE:
             continue

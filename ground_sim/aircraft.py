@@ -57,7 +57,7 @@ from ground_sim.schema import spec
 from ground_sim.schema import validate
 
 __all__ = ['Aircraft', 'AircraftDataError', 'MissingBlockError', 'aircraft_from_dict',
-           'config_path', 'default_aircraft_path', 'load_aircraft', 'load_yaml',
+           'config_path', 'config_root', 'default_aircraft_path', 'load_aircraft', 'load_yaml',
            'require_block', 'with_cg_shift']
 
 
@@ -438,27 +438,74 @@ def default_aircraft_path():
     return config_path('aircraft', 'b737_800.yaml')
 
 
-def config_path(*parts):
+def _config_roots():
     """
-    Locate a file under the package's ``config/`` folder.
+    Yield the candidate ``config/`` folders of the imported package, nearest first.
 
-    Looks in the source tree first (``<repo>/config``), then in the installed share
-    folder (``<prefix>/share/ground_sim/config``, as colcon and pip install it).
+    First the source tree: ``config/`` beside the ``ground_sim/`` folder (a clone, an
+    editable install, a copy of both folders, the build folder of a ``colcon build
+    --symlink-install``), taken only when it holds ``aircraft/`` (a bare ``config`` folder
+    beside an installed package, as a stray top-level package would leave in
+    site-packages, is not ours). Then, walking up from the package, each ancestor as an
+    install prefix, ``<a>/share/ground_sim/config``, where ``setup.py``'s ``data_files`` put
+    it: ``<prefix>/lib/python3.X/site-packages/ground_sim`` of a venv, ``pip install
+    --prefix``, a wheel or ``colcon build``; ``<target>/ground_sim`` of ``pip install
+    --target``. The ament index (``AMENT_PREFIX_PATH``) comes last, for layouts where the
+    package and its share folder are not under one prefix.
     """
-    here = os.path.dirname(os.path.abspath(__file__))
-    candidates = [os.path.join(os.path.dirname(here), 'config', *parts)]
+    folder = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    if os.path.isdir(os.path.join(folder, 'config', 'aircraft')):
+        yield os.path.join(folder, 'config')
+    while True:
+        yield os.path.join(folder, 'share', 'ground_sim', 'config')
+        parent = os.path.dirname(folder)
+        if parent == folder:
+            break
+        folder = parent
     try:
         from ament_index_python.packages import get_package_share_directory
-        candidates.append(os.path.join(get_package_share_directory('ground_sim'), 'config',
-                                       *parts))
-    except Exception:  # noqa: BLE001 - not installed through ament: fall back to prefixes
+        yield os.path.join(get_package_share_directory('ground_sim'), 'config')
+    except Exception:  # noqa: BLE001 - no ament index, or ground_sim not in it
         pass
-    import sys
-    candidates.append(os.path.join(sys.prefix, 'share', 'ground_sim', 'config', *parts))
-    for c in candidates:
-        if os.path.exists(c):
-            return c
-    raise FileNotFoundError(f'config file {os.path.join(*parts)} not found in {candidates}')
+
+
+def config_root():
+    """
+    The ``config/`` folder this package reads (aircraft, laws, scenarios, pilots, layouts).
+
+    The first of :func:`_config_roots` that exists: ``<repo>/config`` in the source tree,
+    ``<prefix>/share/ground_sim/config`` in an installed one.
+
+    Raises
+    ------
+    FileNotFoundError
+        Listing the folders searched.
+
+    """
+    searched = []
+    for root in _config_roots():
+        if os.path.isdir(root):
+            return root
+        searched.append(root)
+    raise FileNotFoundError('ground_sim config folder not found; searched: '
+                            + ', '.join(searched))
+
+
+def config_path(*parts):
+    """
+    Locate a file (or folder) under the package's ``config/`` folder (:func:`config_root`).
+
+    Raises
+    ------
+    FileNotFoundError
+        When :func:`config_root` finds no folder, or ``parts`` is not in it.
+
+    """
+    root = config_root()
+    path = os.path.join(root, *parts)
+    if not os.path.exists(path):
+        raise FileNotFoundError(f'config file {"/".join(parts)} not found in {root}')
+    return path
 
 
 def load_aircraft(path=None):

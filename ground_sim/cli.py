@@ -12,10 +12,11 @@ import json
 import sys
 
 from ground_sim.jsonable import to_jsonable
+from ground_sim.schema import SchemaError
 
 #: sub-command modules under ground_sim.commands, in the order of ``--help``
 COMMANDS = ('equilibrium', 'takeoff', 'fly', 'run', 'trim', 'linearize', 'analyze', 'design-sas',
-            'up', 'bag', 'campaign', 'cert')
+            'up', 'bag', 'campaign', 'cert', 'warmup')
 
 
 class CommandError(Exception):
@@ -44,7 +45,8 @@ def main(argv=None):
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except CommandError as exc:
+    except (CommandError, SchemaError) as exc:
+        # a bad input file's message names the file (and line or key path) already
         print(f'ground-sim {args.command}: error: {exc}', file=sys.stderr)
         return 2
     except (ValueError, OSError, RuntimeError) as exc:

@@ -44,6 +44,12 @@ with its full key path::
 :func:`validate` runs the same field checks on a constructed instance (call it from
 ``__post_init__``), so ``dataclasses.replace`` cannot build an invalid object either.
 
+:func:`parse_yaml` is the package's one YAML parser (:func:`read_yaml` and :func:`load_yaml`
+read a file through it): a file that cannot be read or is not valid YAML (a syntax error, a
+key given twice) raises the caller's :class:`SchemaError` subclass with one line::
+
+    broken.yaml:4:3: found duplicate key 'wind' (first at line 2)
+
 """
 
 from dataclasses import fields
@@ -103,17 +109,31 @@ class _Loader(yaml.SafeLoader):
 
     def construct_mapping(self, node, deep=False):
         """Build a mapping; a key given twice is an error (YAML would keep the last one)."""
-        seen = set()
+        seen = {}
         for key_node, _ in node.value:
             key = self.construct_object(key_node, deep=True)
-            if key in seen:
+            try:
+                first = seen.get(key)
+            except TypeError:       # a list or mapping as a key: the base class refuses it
+                continue
+            if first is not None:
                 raise yaml.constructor.ConstructorError(
                     'while constructing a mapping', node.start_mark,
-                    f'found duplicate key {key!r}', key_node.start_mark)
-            seen.add(key)
+                    f'found duplicate key {key!r} (first at line {first.line + 1})',
+                    key_node.start_mark)
+            seen[key] = key_node.start_mark
         return super().construct_mapping(node, deep)
 
+    def construct_yaml_timestamp(self, node):
+        """Build a date; an impossible one (``2024-13-45``) is an error at its node."""
+        try:
+            return super().construct_yaml_timestamp(node)
+        except ValueError as exc:
+            raise yaml.constructor.ConstructorError(
+                None, None, f'invalid date {node.value!r}: {exc}', node.start_mark) from None
 
+
+_Loader.add_constructor('tag:yaml.org,2002:timestamp', _Loader.construct_yaml_timestamp)
 _Loader.add_implicit_resolver(
     'tag:yaml.org,2002:float',
     re.compile(r'''^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
@@ -124,14 +144,116 @@ _Loader.add_implicit_resolver(
     list('-+0123456789.'))
 
 
-def load_yaml(path):
+def _line_col(text, index):
+    """Line and column (1-based) of character or byte ``index`` of ``text`` (str or bytes)."""
+    nl = '\n' if isinstance(text, str) else b'\n'
+    return text.count(nl, 0, index) + 1, index - (text.rfind(nl, 0, index) + 1) + 1
+
+
+def _yaml_message(exc, source, text):
+    """The one-line ``<source>:<line>:<column>: <problem>`` of a :class:`yaml.YAMLError`."""
+    if isinstance(exc, yaml.reader.ReaderError):
+        line, col = _line_col(text, exc.position)
+        return (f'{source}:{line}:{col}: character #x{exc.character:04x}: {exc.reason}'
+                if isinstance(exc.character, int) else f'{source}:{line}:{col}: {exc.reason}')
+    mark = getattr(exc, 'problem_mark', None) or getattr(exc, 'context_mark', None)
+    if mark is None:
+        return f'{source}: ' + ' '.join(str(exc).split())
+    problem, context = getattr(exc, 'problem', None), getattr(exc, 'context', None)
+    where = getattr(exc, 'context_mark', None)
+    msg = f'{source}:{mark.line + 1}:{mark.column + 1}: {problem or context or "not valid YAML"}'
+    if problem and context and problem.startswith('but '):
+        # "expected a single document in the stream, but found another document"
+        msg = f'{source}:{mark.line + 1}:{mark.column + 1}: {context}, {problem}'
+    elif (problem and context and where is not None
+          and not isinstance(exc, yaml.constructor.ConstructorError)):
+        msg += f' ({context} at line {where.line + 1}, column {where.column + 1})'
+    return ' '.join(msg.split())
+
+
+def parse_yaml(text, source, error=SchemaError):
     """
-    Read a YAML file with a safe loader that reads ``1e6`` as a float.
+    Parse YAML text with the package's loader: the one place where the package parses YAML.
+
+    ``1e6`` reads as a float (YAML 1.2), a key given twice is an error.
+
+    Parameters
+    ----------
+    text : str
+        The YAML text.
+    source : str
+        Its name in messages (the file name).
+    error : type
+        Exception class raised on invalid YAML, called with the message (a
+        :class:`SchemaError` subclass, or ``ValueError``).
+
+    Returns
+    -------
+    object
+        The parsed tree (dicts, lists, scalars; None for an empty text).
+
+    Raises
+    ------
+    SchemaError
+        Of class ``error``, one line ``<source>:<line>:<column>: <problem>`` (line and
+        column from 1), e.g. ``broken.yaml:4:3: found duplicate key 'wind' (first at line 2)``.
+
+    """
+    try:
+        return yaml.load(text, Loader=_Loader)  # noqa: S506 - SafeLoader subclass
+    except yaml.YAMLError as exc:
+        raise error(_yaml_message(exc, source, text)) from None
+
+
+def read_yaml(path, error=SchemaError):
+    """
+    Read a YAML file: its text and its parsed tree (:func:`parse_yaml`).
+
+    Parameters
+    ----------
+    path : str
+        File name (UTF-8 text; line ends read as ``\\n``).
+    error : type
+        Exception class raised on any failure, called with the one-line message.
+
+    Returns
+    -------
+    (str, object)
+        The text as read and the parsed tree.
+
+    Raises
+    ------
+    SchemaError
+        Of class ``error``, one line naming the file: ``<path>: cannot read: <reason>``
+        (missing, unreadable, a folder), ``<path>:<line>:<column>: not UTF-8 text (...)``, or
+        the YAML problem with its line and column.
+
+    """
+    try:
+        with open(path, 'rb') as fh:
+            raw = fh.read()
+    except OSError as exc:
+        raise error(f'{path}: cannot read: {exc.strerror or exc}') from None
+    try:
+        text = raw.decode('utf-8')
+    except UnicodeDecodeError as exc:
+        line, col = _line_col(raw, exc.start)
+        raise error(f'{path}:{line}:{col}: not UTF-8 text ({exc.reason})') from None
+    text = text.replace('\r\n', '\n').replace('\r', '\n')
+    return text, parse_yaml(text, path, error)
+
+
+def load_yaml(path, error=SchemaError):
+    """
+    Read and parse a YAML file (:func:`read_yaml` without the text).
 
     Parameters
     ----------
     path : str
         File name.
+    error : type
+        Exception class raised on a missing, unreadable or invalid file (one line with the
+        file name, and the line and column of a YAML problem).
 
     Returns
     -------
@@ -139,8 +261,7 @@ def load_yaml(path):
         The parsed tree (dicts, lists, scalars).
 
     """
-    with open(path, encoding='utf-8') as fh:
-        return yaml.load(fh, Loader=_Loader)  # noqa: S506 - SafeLoader subclass
+    return read_yaml(path, error)[1]
 
 
 # ------------------------------------------------------------------------------ field specs
@@ -366,7 +487,7 @@ def _leaf(tp, meta, raw, key, problems):
             return False, None
         choices = meta.get('choices')
         if choices is not None and raw not in choices:
-            problems.append((key, f'{raw!r} is not one of {", ".join(choices)}'))
+            problems.append((key, f'{raw!r} is not one of {_choices(choices)}'))
             return False, None
         return True, raw
     if tp is tuple or typing.get_origin(tp) is tuple:
@@ -474,15 +595,12 @@ def build_file(cls, path, root, error=SchemaError, data=None):
     Raises
     ------
     SchemaError
-        Of class ``error``, prefixed with the file name: invalid YAML, another top-level
-        key, or every problem of the block.
+        Of class ``error``, prefixed with the file name: a missing or invalid file (one
+        line, :func:`read_yaml`), another top-level key, or every problem of the block.
 
     """
     if data is None:
-        try:
-            data = load_yaml(path)
-        except yaml.YAMLError as exc:
-            raise error(f'{path}: not valid YAML: {exc}') from None
+        data = load_yaml(path, error)
     if not isinstance(data, dict) or set(data) != {root}:
         raise error(f'{path}: expected exactly one top-level key "{root}"')
     try:
@@ -559,6 +677,14 @@ def leaf_fields(cls, prefix=''):
             yield prefix + f.name, f
 
 
+def _choices(choices):
+    """The admissible strings as text: ``left, right``, with `` (or empty)`` if '' is one."""
+    named = ', '.join(c for c in choices if c)
+    if '' not in choices:
+        return named
+    return f'{named} (or empty)' if named else "'' (empty)"
+
+
 def describe(f):
     """
     Return the one-line description of a field: doc, unit in brackets, range and choices.
@@ -575,7 +701,7 @@ def describe(f):
     m = f.metadata
     text = (m.get('doc') or f.name) + _unit(m)
     if m.get('choices'):
-        text += ' (one of: ' + ', '.join(m['choices']) + ')'
+        text += ' (one of: ' + _choices(m['choices']) + ')'
     return text
 
 
@@ -597,7 +723,7 @@ def _rules(f, tp):
         if m.get('increasing'):
             parts.append('increasing')
     if m.get('choices'):
-        parts.append('one of ' + ', '.join(m['choices']))
+        parts.append('one of ' + _choices(m['choices']))
     if m.get('doc'):
         parts.append(m['doc'])
     return ', '.join(parts)

@@ -15,7 +15,13 @@ export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-$(( (RANDOM % 100) + 100 ))}
 export ROS_LOG_DIR=${ROS_LOG_DIR:-$(mktemp -d)}
 export MPLBACKEND=Agg
 PY=.venv/bin/python
-cmd=("$PY" -m pytest test -q -p no:cacheprovider "$@")
+# the whole suite (setup.cfg: testpaths = test), or the test paths given
+cmd=("$PY" -m pytest -q -p no:cacheprovider "$@")
+
+# compile the physics first, with its progress line (nothing to do on a warm cache), so that
+# no node started by a test compiles in its constructor (test/test_first_run.py checks the
+# cold path on an empty cache of its own)
+warmup() { "$PY" -m ground_sim.cli warmup >&2 || exit $?; }
 
 banner() {
   echo "run_tests.sh: ================================================================" >&2
@@ -31,6 +37,7 @@ if unshare -rn true 2>/dev/null; then
     exit 2
   fi
   isolated=1
+  warmup
   unshare -rn bash -c 'ip link set lo up || exit 97; exec "$@"' _ "${cmd[@]}"
   rc=$?
   if [ "$rc" -eq 97 ]; then
@@ -45,6 +52,7 @@ run_tests.sh: loopback with LOCALHOST discovery only, NOT in a private network n
     exit 2
   fi
   banner "$why"
+  warmup
   "${cmd[@]}"
   rc=$?
 fi

@@ -19,7 +19,7 @@ PACKAGE = os.path.join(REPO, 'ground_sim')
 #: layers from the bottom up; a module may import its own layer's modules and those below.
 #: Top-level modules and folders of ``ground_sim`` by name ('' = ``ground_sim/__init__.py``).
 LAYERS = (
-    ('', 'units', 'state', 'jsonable', 'schema'),
+    ('', 'units', 'state', 'jsonable', 'schema', 'provenance'),
     ('aircraft',),
     ('model',),
     ('sim',),

@@ -1,17 +1,20 @@
 """
-The committed benchmark results and the README tables generated from them.
+The committed benchmark results and the doc/benchmarks.md tables generated from them.
 
 Every ``bench/bench_*.py`` has a result file ``bench/results/<name>.json`` with the machine
 facts and its goals; a missed goal is either a known miss with its reason
 (``bench/results/known_misses.json``) or the result is marked provisional (a short run on a
-busy machine, which the README shows as such). The README's benchmark section is exactly
-what ``bench/readme_tables.py`` generates from those files.
+busy machine, which doc/benchmarks.md shows as such). The generated section of
+doc/benchmarks.md is exactly what ``bench/readme_tables.py`` generates from those files;
+the campaign and cert paragraphs of doc/campaigns.md and doc/cert.md, and the README's
+headline figures, are the committed results.
 """
 
 import glob
 import importlib.util
 import json
 import os
+import subprocess
 
 import pytest
 
@@ -67,7 +70,17 @@ def test_result_has_machine_facts_and_goals(name):
     assert res['goals'], f'{name}.json: no goal'
     for g in res['goals']:
         assert set(g) == {'name', 'passed', 'value', 'target', 'unit'}, g
-    assert res['passed'] == all(g['passed'] for g in res['goals'])
+
+
+@pytest.mark.parametrize('name', RESULT_NAMES)
+def test_result_was_made_from_a_clean_tree_at_a_commit_of_this_history(name):
+    m = _result(name)['machine']
+    assert m['git_dirty'] is False, (
+        f'bench/results/{name}.json was measured with uncommitted changes: re-run it on a '
+        'clean tree')
+    r = subprocess.run(['git', 'cat-file', '-e', f'{m["git_commit"]}^{{commit}}'], cwd=REPO,
+                       capture_output=True, text=True, timeout=30)
+    assert r.returncode == 0, f'{name}.json: commit {m["git_commit"]} is not in this history'
 
 
 @pytest.mark.parametrize('name', RESULT_NAMES)
@@ -90,15 +103,32 @@ def test_known_misses_have_reasons_and_exist():
         name, goal = key.split(':')
         assert name in RESULT_NAMES, key
         assert len(reason) > 20, key
-        assert goal in [g['name'] for g in _result(name)['goals']], \
-            f'known miss {key} is not a goal of bench/results/{name}.json'
+        goals = {g['name']: g for g in _result(name)['goals']}
+        assert goal in goals, f'known miss {key} is not a goal of bench/results/{name}.json'
+        assert not goals[goal]['passed'], (
+            f'known miss {key} excuses a goal that is met ({goals[goal]["value"]} '
+            f'{goals[goal]["unit"]}, goal {goals[goal]["target"]}): remove it')
+
+
+@pytest.mark.parametrize('name', ['sim_node', 'soak'])
+def test_overrun_excuse_is_the_bare_timer_control_in_the_same_window(name):
+    # the excuse of a missed 0-overrun goal: a bare rclpy timer doing no work, run in the
+    # same window, was itself late by more than a period (the machine stalled, not the loop)
+    res = _result(name)
+    if all(g['passed'] for g in res['goals'] if g['name'] == 'no_overruns'):
+        return
+    bare = res['figures']['bare_timer']
+    assert bare['late_ticks'] > 0, (
+        f'{name}: overruns excused as machine stalls, but the bare timer in the same window '
+        f'was never late by a period ({bare})')
 
 
 def test_figures_are_medians_and_ranges_not_best_of():
     model = _result('model')['figures']
     for s in (model['derivative']['jit_us'], model['rk4_compiled_inner_loop']['us_per_step'],
               model['takeoff_n1']['us_per_step'], model['jsbsim_step_rate']['io_us_per_step']):
-        assert s['min'] <= s['median'] <= s['max'] and s['n'] >= 3
+        # repeated measurements of a timing differ: one value copied three times does not
+        assert s['n'] >= 3 and s['max'] > s['min'], s
     ratios = model['ratios_ours_over_jsbsim_steps_per_s']
     assert 'like_for_like_sim_n1_vs_jsbsim_io' in ratios
     recording = _result('recording')
@@ -108,11 +138,12 @@ def test_figures_are_medians_and_ranges_not_best_of():
         assert r['achieved_rate'] == pytest.approx(r['published'] / r['publish_wall_s'])
 
 
-def test_readme_section_is_generated_from_the_results():
-    with open(os.path.join(REPO, 'README.md'), encoding='utf-8') as fh:
-        _, section, _ = tables.split_readme(fh.read())
+def test_benchmark_page_is_generated_from_the_results():
+    with open(os.path.join(REPO, 'doc', 'benchmarks.md'), encoding='utf-8') as fh:
+        _, section, _ = tables.split_page(fh.read())
     assert section == tables.generate(), \
-        'README.md benchmark section is stale: run .venv/bin/python bench/readme_tables.py'
+        'doc/benchmarks.md benchmark section is stale: run .venv/bin/python ' \
+        'bench/readme_tables.py'
 
 
 def test_generated_section_shows_goals_headline_and_provisional():
@@ -127,9 +158,9 @@ def test_generated_section_shows_goals_headline_and_provisional():
     assert text.count('Goals: ') == len(results)
 
 
-def test_readme_markers_are_checked():
+def test_benchmark_page_markers_are_checked():
     with pytest.raises(ValueError, match='markers'):
-        tables.split_readme('# no markers here\n')
+        tables.split_page('# no markers here\n')
 
 
 # ---------------------------------------------------------------------------- soak counters
@@ -223,21 +254,24 @@ def test_soak_memory_slope():
     assert soak.slope_per_min([(0, 1.0), (2, 1.0)], 0)['n'] == 2
 
 
-def _readme_text():
-    """The README's text with its whitespace collapsed (figures wrap across lines)."""
-    with open(os.path.join(REPO, 'README.md'), encoding='utf-8') as fh:
+def _page_text(page):
+    """A page's text (``README.md``, ``doc/*.md``) with its whitespace collapsed (figures wrap
+    across lines)."""
+    with open(os.path.join(REPO, page), encoding='utf-8') as fh:
         return ' '.join(fh.read().split())
 
 
-def _readme_and_campaign_result(name):
-    """(:func:`_readme_text`, doc/campaign/NAME as a dict)."""
+def _page_and_campaign_result(page, name):
+    """(:func:`_page_text` of ``page``, doc/campaign/NAME as a dict)."""
     with open(os.path.join(REPO, 'doc', 'campaign', name), encoding='utf-8') as fh:
-        return _readme_text(), json.load(fh)
+        return _page_text(page), json.load(fh)
 
 
-def test_readme_campaign_figures_are_the_committed_results():
-    """The campaign paragraph's numbers: doc/campaign/tail_strike_500.json and campaign.json."""
-    text, small = _readme_and_campaign_result('tail_strike_500.json')
+def test_campaign_page_figures_are_the_committed_results():
+    """doc/campaigns.md's campaign paragraph (and the README's headline figures):
+    doc/campaign/tail_strike_500.json and campaign.json."""
+    text, small = _page_and_campaign_result('doc/campaigns.md', 'tail_strike_500.json')
+    readme = _page_text('README.md')
     on, off = small['variants']['protection_on'], small['variants']['protection_off']
     lo, hi = off['ci95']
     pen = off['vs_protection_on']['distance_penalty_35ft_m']
@@ -257,11 +291,18 @@ def test_readme_campaign_figures_are_the_committed_results():
     ratio = f['ratios']['batch_2_threads_vs_jsbsim_bare']
     assert f"integrates {rate:.1e} aircraft-steps/s on 2 threads, {ratio:.1f}x JSBSim" \
         .replace('e+05', 'e5') in text
+    # the README's headline figures, the same results
+    assert (f"protection on {on['tail_strikes']}/500 strikes, off "
+            f"{off['tail_strikes']}/500") in readme
+    assert f"{ratio:.1f}x JSBSim's bare `run()`: the 10x goal **missed**" in readme
+    goals = {g['name']: g for g in _result('campaign')['goals']}
+    assert not goals['batch_vs_jsbsim']['passed']
 
 
-def test_readme_sensor_campaign_figures_are_the_committed_result():
-    """The tail_strike_sensors paragraph: doc/campaign/tail_strike_sensors_500.json."""
-    text, d = _readme_and_campaign_result('tail_strike_sensors_500.json')
+def test_sensor_campaign_page_figures_are_the_committed_result():
+    """doc/campaigns.md's tail_strike_sensors paragraph: its committed result
+    doc/campaign/tail_strike_sensors_500.json."""
+    text, d = _page_and_campaign_result('doc/campaigns.md', 'tail_strike_sensors_500.json')
     on, off = d['variants']['protection_on'], d['variants']['protection_off']
     fo, ff = on['sensitivity']['tail_clearance'], off['sensitivity']['tail_clearance']
 
@@ -289,9 +330,10 @@ def test_readme_sensor_campaign_figures_are_the_committed_result():
                                         'tail_strike_sensors_clearance_sensitivity.png')) > 5000
 
 
-def test_readme_cert_paragraph_is_the_committed_result():
-    """The cert paragraph's figures: bench/results/cert.json (`ground-sim cert all`)."""
-    text = _readme_text()
+def test_cert_page_paragraph_is_the_committed_result():
+    """doc/cert.md's cert paragraph (and the README's headline figures): bench/results/cert.json
+    (`ground-sim cert all`)."""
+    text = _page_text('doc/cert.md')
     f = _result('cert')['figures']
     r = f['results']
     assert (f"V_MCG {r['v_mcg_kcas']:.1f} KCAS (the believed 737-800 figure is 105-110 kt: the "
@@ -309,3 +351,6 @@ def test_readme_cert_paragraph_is_the_committed_result():
     assert r['abuse_strikes_with_protection'] == []
     assert 'Only the full-aft rotation strikes the tail without protection' in text
     assert f"`cert all` takes {f['total_s']['median']:.0f} s on 2 cores" in text
+    # the README's headline figures, the same result
+    assert (f"V_MCG {r['v_mcg_kcas']:.1f} KCAS (believed 105-110 kt), dry balanced field "
+            f"{r['balanced_field_length_m']:.0f} m") in _page_text('README.md')

@@ -198,11 +198,17 @@ def test_rotation_delay_equals_the_harness(aircraft):
 # ------------------------------------------------------------------------------ campaigns
 def test_batch_campaign_rows_equal_the_harness(tmp_path):
     """engine batch: each row's outcomes equal run_takeoff of the run's scenario, bitwise."""
+    from scipy import stats
+
+    from ground_sim.campaign.batch import ENV
+    from ground_sim.campaign.batch import env_array
     from ground_sim.campaign.runner import batch_rows
     from ground_sim.campaign.runner import fly_takeoff
+    from ground_sim.campaign.runner import takeoff_parameters
     from ground_sim.campaign.spec import load_campaign
     from ground_sim.campaign.spec import run_scenario_of
     from ground_sim.campaign.spec import sample_inputs
+    from ground_sim.units import KT
     path = tmp_path / 'b.yaml'
     path.write_text(
         'campaign:\n  scenario: normal\n  engine: batch\n  runs: 2\n  seed: 5\n'
@@ -226,8 +232,11 @@ def test_batch_campaign_rows_equal_the_harness(tmp_path):
         (0, 'protection_on'), (0, 'protection_off'), (1, 'protection_on'),
         (1, 'protection_off')]
     variants = {v.name: v for v in c.all_variants}
+    flown = []
     for r in rows:
-        res = fly_takeoff(run_scenario_of(c, sample_inputs(c, r['run']), variants[r['variant']]))
+        sc = run_scenario_of(c, sample_inputs(c, r['run']), variants[r['variant']])
+        flown.append(sc)
+        res = fly_takeoff(sc)
         s = res.summary
         assert r['min_tail_clearance_m'] == s['min_tail_clearance_m']
         assert r['max_pitch_deg'] == s['max_pitch_deg']
@@ -238,7 +247,23 @@ def test_batch_campaign_rows_equal_the_harness(tmp_path):
     # the runs fly their environment: a wet runway, wind, and an engine cut in run 0
     assert [r['engine_failure'] for r in rows] == [True, True, False, False]
     assert {r['runway_surface'] for r in rows} == {'wet'}
-    assert all(r['wind_speed_kt'] >= 5.0 and r['end_reason'] == 'done' for r in rows)
+    assert all(r['end_reason'] == 'done' for r in rows)
+    # the wind each row flew is the one drawn for its run: in the scenario the harness flew
+    # and in the batch engine's environment row (mean wind [m/s])
+    wind = ENV.index('wind_mps')
+    for r, sc in zip(rows, flown):
+        assert (sc.wind.speed_kt, sc.wind.from_deg) == (r['wind_speed_kt'], r['wind_from_deg'])
+        p = takeoff_parameters(sc)
+        assert env_array(p['scenario'], p['aircraft'].geometry.b)[0][wind] == \
+            pytest.approx(r['wind_speed_kt'] * KT, rel=1e-12)
+    assert rows[0]['wind_speed_kt'] != rows[2]['wind_speed_kt']     # drawn per run
+    # the draws are uniform on 5-15 kt: mean 10 kt, sd 10/sqrt(12) = 2.887 kt; over 4000
+    # runs their standard errors are 0.046 and 0.029 kt (measured 9.979 and 2.854 kt), and
+    # a Kolmogorov-Smirnov test against U(5, 15) (measured p = 0.57)
+    drawn = np.array([sample_inputs(c, i)['wind_speed_kt'] for i in range(4000)])
+    assert drawn.mean() == pytest.approx(10.0, abs=0.2)
+    assert drawn.std(ddof=1) == pytest.approx(10.0 / math.sqrt(12.0), abs=0.15)
+    assert stats.kstest(drawn, 'uniform', args=(5.0, 10.0)).pvalue > 0.01
     assert all(0.2 <= r['rotation_delay_s'] <= 1.5 for r in rows)
     # protection on vs off on the same inputs: the law keeps more clearance
     assert rows[0]['min_tail_clearance_m'] > rows[1]['min_tail_clearance_m']
@@ -544,7 +569,7 @@ def test_batch_actuator_faults_rejects_and_inputs_equal_the_harness():
     assert 'tail_strike' in ev[1] and b.reason[1] == 'time limit'
     assert x35[2] - x35[7] == pytest.approx(124.0, abs=3.0)    # a slow elevator: later
     assert b.reason[3:6] == ['stop'] * 3                  # the rejects stop on the runway
-    # the README's figures: dry 2064 m, wet 2950 m (the profile flights: 2064 m, 2949 m)
+    # doc/campaigns.md's figures: dry 2064 m, wet 2950 m (the profile flights: 2064 m, 2949 m)
     assert stop[3] == pytest.approx(2064.3, abs=0.5) and stop[4] == pytest.approx(2950.2, abs=0.5)
     # one brake: pulled 2.9 m off the line (1.1 m with both)
     assert b.extremes[5, 2] == pytest.approx(2.90, abs=0.1) and b.extremes[3, 2] < 1.2

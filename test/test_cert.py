@@ -279,7 +279,7 @@ def test_balanced_crossing_and_heavier_is_longer(pool, normal):
         assert d['v2_ge_1_13_v_sr'] and d['v2_ge_1_10_v_mca']
     heavy, lite = r['surfaces']['dry'], r_light['surfaces']['dry']
     # measured: 2312 m at 79 t with this test's 5 V1 points and V_MCG 100 kt (the committed
-    # cert benchmark's 7 points and searched V_MCG, which the README quotes: 2303.3 m)
+    # cert benchmark's 7 points and searched V_MCG, which doc/cert.md quotes: 2303.3 m)
     assert heavy['balanced_field_length_m'] == pytest.approx(2312.0, abs=25.0)
     assert heavy['balanced_field_length_m'] > lite['balanced_field_length_m'] + 200.0
     assert heavy['tod_aeo_m'] > lite['tod_aeo_m']
@@ -307,7 +307,7 @@ def test_protection_removes_the_abuse_tail_strikes(pool, normal):
     assert r['strikes_without_protection'] == ['rapid_full_aft']
     assert not r['strikes_with_protection']
     assert r['strikes_removed'] == r['strikes_without_protection']
-    # the protection lowers no case's clearance (README), and the nose-down mistrim is the
+    # the protection lowers no case's clearance (doc/cert.md), and the nose-down mistrim is the
     # case beyond the 1 % distance rule
     for case in {c for c, _ in rows}:
         assert rows[(case, True)]['min_tail_clearance_m'] >= \

@@ -11,6 +11,7 @@ import ast
 import configparser
 import os
 from pathlib import Path
+import re
 import shutil
 import subprocess
 import sys
@@ -203,3 +204,61 @@ def test_run_tests_sh_is_loud_without_unshare(tmp_path):
     assert 'WARNING: unshare -rn refused' in r.stderr.split('pytest collected')[0]
     assert 'NOT network-isolated' in lines[-2], lines
     assert 'collected no tests (exit 5)' in r.stderr
+
+
+#: what the repository's own files are scanned for: the shared notes folder outside the
+#: repository, and absolute paths of the build machine (its work, root and home folders)
+FOREIGN_PATHS = (re.compile(r'\bshare[d]/'),
+                 re.compile(r'(?<![\w.:/~-])/(?:work|root|home)/'))
+#: folders below the scanned trees that are not the project's files
+NOT_OURS = {'__pycache__', 'node_modules', '.pytest_cache'}
+#: a citation of the aircraft data notes: "AD 3.4", "doc/aircraft_data.md 11.6", "aircraft_data
+#: 4.2", "``doc/aircraft_data.md`` 11.6", "[aircraft_data.md](aircraft_data.md) section 4.3",
+#: lists "3.9, 6.2", "3.5 and 5", "11.4 / 11.8", across a line break of a comment or docstring
+_NUM = r'\d+(?:\.\d+)?'
+_SEP = r'(?:\s*,\s*|\s+and\s+|\s*/\s*)'
+CITATION = re.compile(r'(?:\bAD|\baircraft_data(?:\.md)?(?:`+|\]\([^)\s]*\))?)[\s#]+'
+                      rf'(?:[Ss]ections?\s+)?({_NUM}(?:{_SEP}{_NUM})*)')
+HEADING = re.compile(rf'^#{{2,4}}\s+({_NUM})\.?\s', re.MULTILINE)
+
+
+def _project_text_files():
+    """(relative path, text) of every text file of ground_sim/, config/, test/, README, doc."""
+    paths = [REPO / 'README.md', *sorted((REPO / 'doc').rglob('*.md'))]
+    for top in ('ground_sim', 'config', 'test'):
+        paths += sorted(p for p in (REPO / top).rglob('*')
+                        if p.is_file() and not NOT_OURS & set(p.relative_to(REPO).parts))
+    for path in paths:
+        data = path.read_bytes()
+        if b'\0' in data:
+            continue                       # binary (recorded MCAP test data)
+        try:
+            yield path.relative_to(REPO).as_posix(), data.decode('utf-8')
+        except UnicodeDecodeError:
+            continue
+
+
+def test_no_file_names_a_path_outside_the_repository():
+    """The code cites the project's own docs (doc/), never the notes or the machine it ran on."""
+    offenders = []
+    for rel, text in _project_text_files():
+        for number, line in enumerate(text.splitlines(), start=1):
+            if any(p.search(line) for p in FOREIGN_PATHS):
+                offenders.append(f'{rel}:{number}: {line.strip()[:120]}')
+    assert not offenders, '\n'.join(offenders)
+
+
+def test_every_cited_section_of_the_aircraft_data_exists():
+    doc = (REPO / 'doc' / 'aircraft_data.md').read_text()
+    headings = set(HEADING.findall(doc))
+    assert {'3.4', '4.2', '11.6'} <= headings and len(headings) > 40, sorted(headings)
+    cited, missing = 0, []
+    for rel, text in _project_text_files():
+        for m in CITATION.finditer(text):
+            line = text.count('\n', 0, m.start()) + 1
+            for section in re.findall(_NUM, m.group(1)):
+                cited += 1
+                if section not in headings:
+                    missing.append(f'{rel}:{line}: {m.group(0)!r} -> section {section}')
+    assert not missing, '\n'.join(missing)
+    assert cited > 40, cited        # the pattern still finds the citations ("AD 3.1", ...)

@@ -140,9 +140,9 @@ def test_normal_rotation_with_the_law(name):
     r = _fly(ENVELOPE[name], full_aft=False)
     s = r.summary
     m = MEASURED[name]
-    # README: lift-off 3.6 s after V_R (measured 3.580 / 3.564 s); FCTM range 3-4 s
+    # doc/model.md: lift-off 3.6 s after V_R (measured 3.580 / 3.564 s); FCTM range 3-4 s
     assert s['liftoff_after_v_r_s'] == pytest.approx(m['liftoff_after_v_r_s'], abs=0.05)
-    # README: at most 0.3 deg overshoot of the 8 deg target (measured -0.10 / +0.27 deg)
+    # doc/model.md: at most 0.3 deg overshoot of the 8 deg target (measured -0.10 / +0.27 deg)
     assert s['max_pitch_deg'] == pytest.approx(m['max_pitch_deg'], abs=0.03)
     assert s['max_pitch_deg'] <= 8.0 + 0.3
     assert not s['protection_was_active'] and not s['tail_strike']
@@ -155,7 +155,7 @@ def test_abusive_rotation_protection_prevents_tail_strike(name):
     prot = _fly(ac, full_aft=True)
     h = prot.history
     assert not prot.summary['tail_strike']
-    # README: 0.31-0.36 m of clearance with the protection (measured 0.3604 / 0.3097 m)
+    # doc/model.md: 0.31-0.36 m of clearance with the protection (measured 0.3604 / 0.3097 m)
     assert prot.summary['min_tail_clearance_m'] == pytest.approx(
         MEASURED[name]['min_tail_clearance_m'], abs=0.01)
     assert prot.summary['protection_was_active']

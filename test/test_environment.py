@@ -3,7 +3,7 @@ Environment physics: wind shear, Dryden and von Karman turbulence, discrete gust
 surface friction and contaminant drag, runway slope, crosswind sideslip, engine failure.
 
 References: MIL-F-8785C (1980) 3.7 and MIL-HDBK-1797 (1997) Appendix A for the wind; 14 CFR
-25.109(c)-(d) and EASA AMC 25.1591 for the runway (coefficients as in shared/aircraft_data.md
+25.109(c)-(d) and EASA AMC 25.1591 for the runway (coefficients as in doc/aircraft_data.md
 11.6); the expected values are computed here by hand from those formulas, independently of
 ``ground_sim.model.wind`` / ``runway`` where it matters (spectra from the formulas, not the
 filters).

@@ -120,14 +120,19 @@ def rig():
     rclpy.try_shutdown(context=ctx)
 
 
-def spin_for(ex, seconds, until=None):
-    """Spin ``ex`` for ``seconds`` of wall time, or until ``until()`` is true (2 ms spins)."""
-    return ros_helpers.spin_for(ex, seconds, until, period=0.002)
+def spin_for(ex, seconds):
+    """Spin ``ex`` for ``seconds`` of wall time (2 ms spins)."""
+    return ros_helpers.spin_for(ex, seconds, period=0.002)
+
+
+def spin_until(ex, condition, timeout):
+    """Spin ``ex`` until ``condition()`` or ``timeout`` s of wall time; return it (2 ms spins)."""
+    return ros_helpers.spin_until(ex, condition, timeout, period=0.002)
 
 
 def wait_matched(ex, sim):
     """Wait until fbw's inputs and outputs are discovered both ways."""
-    assert spin_for(ex, 10.0, lambda: len(sim.status) > 0 and len(sim.commands) > 5), \
+    assert spin_until(ex, lambda: len(sim.status) > 0 and len(sim.commands) > 5, 10.0), \
         'fbw_node did not command from the fake state'
 
 
@@ -153,19 +158,19 @@ def test_stale_inputs_hold_and_report(rig):
     ex, fbw, sim = rig()
     wait_matched(ex, sim)
     sim.publishing = False
-    spin_for(ex, 0.02)
-    held = sim.commands[-1][2]
+    assert spin_until(ex, lambda: sim.status[-1]['stale'] == 1.0, 2.0)
+    held = sim.status[-1]['elevator']       # the last command, held from the first stale period
     n0 = len(sim.commands)
-    assert spin_for(ex, 2.0, lambda: sim.status[-1]['stale'] == 1.0)
-    spin_for(ex, 0.3)
+    assert spin_until(ex, lambda: len(sim.commands) > n0 + 10
+                      and sim.status[-1]['stale_count'] > 10, 5.0), \
+        'the held command must keep coming each period'
     late = sim.commands[n0:]
-    assert len(late) > 10, 'the held command must keep coming each period'
     assert all(c[2] == held for c in late)
     s = sim.status[-1]
     assert s['stale'] == 1.0 and s['commanding'] == 1.0 and s['elevator'] == held
-    assert s['inputs_age'] > fbw.loop.stale_timeout and s['stale_count'] > 10
+    assert s['inputs_age'] > fbw.loop.stale_timeout
     sim.publishing = True
-    assert spin_for(ex, 2.0, lambda: sim.status[-1]['stale'] == 0.0)
+    assert spin_until(ex, lambda: sim.status[-1]['stale'] == 0.0, 2.0)
 
 
 def test_nan_inputs_never_give_nan(rig):
@@ -174,8 +179,11 @@ def test_nan_inputs_never_give_nan(rig):
     sim.state['theta'] = math.nan
     sim.state['q'] = math.inf
     sim.outputs['h_gear'] = math.nan
-    assert spin_for(ex, 2.0, lambda: sim.status[-1]['stale'] == 1.0)
-    spin_for(ex, 0.2)
+    assert spin_until(ex, lambda: sim.status[-1]['stale'] == 1.0, 2.0)
+    n0, s0 = len(sim.commands), len(sim.status)
+    # 20 more periods on the non-finite inputs (the held command each)
+    assert spin_until(ex, lambda: len(sim.commands) >= n0 + 20 and len(sim.status) >= s0 + 20,
+                      5.0)
     assert all(math.isfinite(c[2]) for c in sim.commands)
     assert all(math.isfinite(v) for s in sim.status for v in s.values())
 
@@ -183,7 +191,7 @@ def test_nan_inputs_never_give_nan(rig):
 def test_no_command_without_valid_inputs(rig):
     ex, fbw, sim = rig()
     sim.state['theta'] = math.nan
-    assert spin_for(ex, 10.0, lambda: len(sim.status) > 30)
+    assert spin_until(ex, lambda: len(sim.status) > 30, 10.0)
     assert sim.commands == []
     assert all(s['commanding'] == 0.0 and s['stale'] == 1.0 and s['inputs_age'] == -1.0
                for s in sim.status)
@@ -193,7 +201,7 @@ def test_no_command_without_valid_inputs(rig):
 def _set_parameters(ex, node, target, params):
     """Call ``/<target>/set_parameters`` with a spin_once loop; return the results."""
     client = node.create_client(SetParameters, f'/{target}/set_parameters')
-    assert spin_for(ex, 10.0, client.service_is_ready)
+    assert spin_until(ex, client.service_is_ready, 10.0)
     req = SetParameters.Request()
     for name, value in params.items():
         if isinstance(value, bool):
@@ -202,7 +210,7 @@ def _set_parameters(ex, node, target, params):
             pv = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
         req.parameters.append(ParameterMsg(name=name, value=pv))
     future = client.call_async(req)
-    assert spin_for(ex, 10.0, future.done)
+    assert spin_until(ex, future.done, 10.0)
     node.destroy_client(client)
     return future.result().results
 
@@ -213,17 +221,20 @@ def test_protection_toggle_over_the_parameter_service(rig):
     sim.state['theta'] = lim - 0.01      # close to the tail-strike attitude, rotating
     sim.outputs['wow_nose'] = 0.0
     wait_matched(ex, sim)
-    assert spin_for(ex, 2.0, lambda: sim.status[-1]['protection_active'] == 1.0)
+    assert spin_until(ex, lambda: sim.status[-1]['protection_active'] == 1.0, 2.0)
     s = sim.status[-1]
     assert s['q_cmd'] == pytest.approx(0.01 / CFG.t_anticipation, rel=1e-6)
     assert s['q_cmd_pilot'] == pytest.approx(CFG.q_max) and s['protection_enabled'] == 1.0
     integ = fbw.loop.law.integrator
     results = _set_parameters(ex, sim.node, 'fbw', {'protection_enabled': False})
     assert results[0].successful, results[0].reason
-    assert spin_for(ex, 2.0, lambda: sim.status[-1]['protection_enabled'] == 0.0)
-    spin_for(ex, 0.05)
-    s = sim.status[-1]
-    assert s['protection_active'] == 0.0 and s['q_cmd'] == pytest.approx(CFG.q_max)
+    assert spin_until(ex, lambda: sim.status[-1]['protection_enabled'] == 0.0, 2.0)
+    # every period from the switch on (5 of them): not limited, the pilot's full aft rate
+    first = len(sim.status) - 1
+    assert spin_until(ex, lambda: len(sim.status) >= first + 5, 2.0)
+    off = sim.status[first:]
+    assert all(s['protection_enabled'] == 0.0 and s['protection_active'] == 0.0
+               and s['q_cmd'] == pytest.approx(CFG.q_max) for s in off), off
     assert fbw.loop.law.mode == 'rotation' and abs(fbw.loop.law.integrator) >= abs(integ)
     # read-only parameters are refused, range-checked ones too
     results = _set_parameters(ex, sim.node, 'fbw', {'rate_hz': 50.0})
@@ -323,6 +334,7 @@ class Pilot:
         self.max_pitch = -math.inf
         self.switch_wanted = False
         self.sim_delta_e = []     # (t, delta_e in force) after V_R
+        self.command_in_force = None      # the sim's last /ground_sim/command {name: value}
         self.fbw_elevator = set()
         self.fbw_status = []
         self.sticks = []          # (t, stick sent) after V_R
@@ -372,7 +384,9 @@ class Pilot:
         self.state_t = self._t(msg)
 
     def _on_command(self, msg):
-        if self.t_vr is not None:
+        if self.t_vr is None:
+            self.command_in_force = dict(zip(msg.name, msg.position))
+        else:
             self.sim_delta_e.append((self._t(msg), msg.position[list(msg.name).index(
                 'delta_e')]))
 
@@ -416,7 +430,7 @@ class Pilot:
 
 def _call_set_parameters(ex, node, target, name, value_kwargs):
     client = node.create_client(SetParameters, f'/{target}/set_parameters')
-    assert spin_for(ex, 10.0, client.service_is_ready), f'/{target}/set_parameters missing'
+    assert spin_until(ex, client.service_is_ready, 10.0), f'/{target}/set_parameters missing'
     pv = ParameterValue(**value_kwargs)
     future = client.call_async(SetParameters.Request(
         parameters=[ParameterMsg(name=name, value=pv)]))
@@ -466,22 +480,32 @@ def test_closed_loop_rotation_matches_the_pure_loop(tmp_path):
     ex.add_node(node)
     try:
         pilot = Pilot(node, vr, load_mapping(), switch_speed=vr - 3.0)
-        ready = spin_for(ex, 20.0, lambda: (
+        ready = spin_until(ex, lambda: (
             node.count_subscribers('/ground_sim/cmd/throttle') >= 1
             and node.count_subscribers('/joy') >= 2
             and node.count_subscribers('/ground_sim/outputs') >= 2
             and node.count_subscribers('/clock') >= 1
             and node.count_publishers('/fbw/status') >= 1
-            and node.count_subscribers('/ground_sim/cmd/surfaces') >= 1))
+            and node.count_subscribers('/ground_sim/cmd/surfaces') >= 1), 20.0)
         assert ready, 'sim_node and fbw_node did not come up (see the logs in ' \
             f'{tmp_path})'
-        for _ in range(3):
+        # the levers until the paused sim holds them (it publishes /ground_sim/command on
+        # each command taken while paused); sent again in case the first ones reached it
+        # before its subscriptions had matched
+
+        def levers_held():
+            u = pilot.command_in_force
+            return u is not None and u['throttle_l'] == u['throttle_r'] == 1.0 \
+                and u['brake_l'] == u['brake_r'] == 0.0
+        deadline = time.monotonic() + 10.0
+        while not levers_held() and time.monotonic() < deadline:
             pilot.levers()
             pilot.joy(0.0)
-            spin_for(ex, 0.05)
+            spin_until(ex, levers_held, 0.2)
+        assert levers_held(), f'the sim did not take the levers: {pilot.command_in_force}'
         client, future = _call_set_parameters(ex, node, 'ground_sim', 'clock_mode', {
             'type': ParameterType.PARAMETER_STRING, 'string_value': 'fast'})
-        assert spin_for(ex, 5.0, future.done) and future.result().results[0].successful
+        assert spin_until(ex, future.done, 5.0) and future.result().results[0].successful
         switched_at = None
         start = time.monotonic()
         while time.monotonic() - start < 40.0 and not pilot.done:
@@ -491,7 +515,7 @@ def test_closed_loop_rotation_matches_the_pure_loop(tmp_path):
                                        string_value='realtime')
                 future = client.call_async(SetParameters.Request(
                     parameters=[ParameterMsg(name='clock_mode', value=value)]))
-                assert spin_for(ex, 5.0, future.done)
+                assert spin_until(ex, future.done, 5.0)
                 assert future.result().results[0].successful
                 switched_at = pilot.state_t
             if pilot.t_vr is None and time.monotonic() - pilot.last_joy > 0.05:

@@ -315,6 +315,6 @@ def test_direct_law_rotation_delay_and_fbw_only_options():
 
 
 def test_normal_takeoff_fbw_reaches_35_ft_9_8_s_after_v_r():
-    """The README's figure: the 8 deg target of normal_takeoff_fbw, 35 ft 9.8 s after V_R."""
+    """doc/scenarios.md's figure: the 8 deg target of normal_takeoff_fbw, 35 ft 9.8 s after V_R."""
     res = fly(load_profile('normal_takeoff_fbw'))
     assert res.flight_summary['screen_35ft_after_v_r_s'] == pytest.approx(9.77, abs=0.05)

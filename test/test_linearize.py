@@ -303,13 +303,23 @@ def test_eigen_fields(models):
     assert labels.count('integrator/position') == 3
 
 
-def test_linearization_is_fast(md, ops):
-    import time
-    linearize(md, ops['ground_roll'])
-    t0 = time.perf_counter()
-    for _ in range(5):
-        linearize(md, ops['ground_roll'])
-    assert (time.perf_counter() - t0) / 5 < 0.05
+def test_linearization_is_fast(md, ops, monkeypatch):
+    """
+    A linearization costs a fixed number of model evaluations: the contact check and the
+    point, 4 per central column (steps h and h/2 both ways), 3 per one-sided one (the four
+    levers at a bound). Its wall time (about 2 ms) is bench/bench_trim.py's figure.
+    """
+    import ground_sim.linear.linearize as module
+    calls = []
+
+    def counting(*args):
+        calls.append(1)
+        return rigid_body(*args)
+    monkeypatch.setattr(module, 'rigid_body', counting)
+    lm = linearize(md, ops['ground_roll'])
+    sided = sum('(one-sided) differences' in line for line in lm.context)
+    assert sided == 4
+    assert len(calls) == 2 + 4 * (len(X) + len(U) - sided) + 3 * sided == 78
 
 
 # ---------------------------------------------------------------------- linear vs nonlinear

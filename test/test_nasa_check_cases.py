@@ -413,7 +413,7 @@ def test_sphere_reaches_terminal_velocity():
 
 
 def test_isa_at_geometric_height_costs_0_15_percent_of_density_at_9_km():
-    """The README's simplification: the ISA read at the geometric height, not geopotential."""
+    """doc/model.md's simplification: the ISA read at the geometric height, not geopotential."""
     r_earth = 6356766.0                      # [m] the US 1976 standard's Earth radius
     z = 9000.0                               # [m] geometric height
     h = r_earth * z / (r_earth + z)          # [m] its geopotential altitude

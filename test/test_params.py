@@ -307,8 +307,11 @@ def test_duplicate_key_and_typo_hint(tmp_path):
     bad = tmp_path / 'dup.yaml'
     bad.write_text(DEFAULT_TEXT.replace('    CL0: 0.58 ', '    CL0: 0.58\n    CL0: 0.60 '),
                    encoding='utf-8')
-    with pytest.raises(AircraftDataError, match="(?s)not valid YAML.*duplicate key 'CL0'"):
+    first = DEFAULT_TEXT[:DEFAULT_TEXT.index('    CL0: 0.58 ')].count('\n') + 1   # line of CL0
+    with pytest.raises(AircraftDataError) as info:
         load_aircraft(str(bad))
+    assert str(info.value) == (f"{bad}:{first + 1}:5: found duplicate key 'CL0' (first at line "
+                               f'{first})')
     msg = error_of(edited('aero.CLa', 5.5))
     assert 'aircraft.aero: unknown key(s) CLa' in msg and 'did you mean CLa -> CLalpha?' in msg
 

@@ -2,8 +2,9 @@
 Physics tests of the takeoff model: statics, free body, kinematics, force laws, ground run.
 
 Each test checks a number against an independent calculation written here (hand statics,
-closed-form motion, scipy's rotations, the formulas of shared/aircraft_data.md, a 1-DOF
-ground-run integration), not against the model's own output.
+closed-form motion, scipy's rotations, the formulas and hand figures of
+doc/aircraft_data.md 3, 4.5 and 5, a 1-DOF ground-run integration), not against the model's
+own output.
 
 The free-body tests switch force groups off with ``pack(aero=False, gear=False,
 thrust=False, gravity=...)`` and call ``rk4_steps`` (the integrator ``Simulator.step``

@@ -1,5 +1,5 @@
 """
-The README's sim_node tables against the code: every parameter of
+The sim_node tables of doc/ros_interface.md against the code: every parameter of
 :class:`ground_sim.runtime.node_config.SimNodeConfig` with its default and read-only flag,
 and every topic and service that ``nodes/sim_node.py`` creates, no more and no fewer, with
 its type, direction and QoS.
@@ -22,15 +22,19 @@ from ground_sim.runtime.node_config import parameter_specs
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SIM_NODE = os.path.join(REPO, 'ground_sim', 'nodes', 'sim_node.py')
-#: endpoint factories whose calls are extracted, and their README direction
+#: endpoint factories whose calls are extracted, and their direction in the page
 FACTORIES = {'create_publisher': 'out', 'create_subscription': 'in', 'create_service': 'srv'}
 #: every name that makes an endpoint: each use must be one extracted call
 ENDPOINT_NAMES = set(FACTORIES) | {'create_client', 'ActionServer', 'ActionClient'}
 READ_ONLY = re.compile(r'\(read-only\b')
 
 
-def _readme_text():
-    with open(os.path.join(REPO, 'README.md'), encoding='utf-8') as fh:
+#: the page that holds the sim_node tables
+PAGE = 'doc/ros_interface.md'
+
+
+def _page_text():
+    with open(os.path.join(REPO, PAGE), encoding='utf-8') as fh:
         return fh.read()
 
 
@@ -39,8 +43,8 @@ def _node_source():
         return fh.read()
 
 
-def _readme_section(title):
-    text = _readme_text()
+def _page_section(title):
+    text = _page_text()
     start = text.index(f'\n## {title}')
     end = text.index('\n## ', start + 1)
     return text[start:end]
@@ -69,7 +73,7 @@ def _defaults(cell):
 
 
 def _same(shown, value):
-    """Whether the README's ``shown`` is the default ``value`` (numbers compared as numbers)."""
+    """Whether the page's ``shown`` is the default ``value`` (numbers compared as numbers)."""
     if isinstance(value, str):
         return shown == (f'`{value}`' if value else "`''`")
     if isinstance(value, bool):
@@ -82,7 +86,7 @@ def _same(shown, value):
 
 def test_parameter_table_matches_the_node_config():
     specs = {s.name: s for s in parameter_specs()}
-    rows = _rows(_readme_section('Parameters'), 'parameter')
+    rows = _rows(_page_section('Parameters'), 'parameter')
     covered = set()
     marked = set()
     wrong = []
@@ -90,11 +94,11 @@ def test_parameter_table_matches_the_node_config():
         names = _names(cells[0])
         shown = _defaults(cells[1])
         assert len(shown) in (1, len(names)), (
-            f'README row {cells[0]}: {len(names)} names but defaults {cells[1]!r}')
+            f'{PAGE} row {cells[0]}: {len(names)} names but defaults {cells[1]!r}')
         row = set()
         for k, pattern in enumerate(names):
             hits = fnmatch.filter(specs, pattern)
-            assert hits, f'README parameter {pattern!r} is not a sim_node parameter'
+            assert hits, f'{PAGE} parameter {pattern!r} is not a sim_node parameter'
             value = shown[k if len(shown) > 1 else 0]
             wrong += [(h, value, specs[h].default) for h in hits
                       if not _same(value, specs[h].default)]
@@ -102,17 +106,17 @@ def test_parameter_table_matches_the_node_config():
         covered |= row
         if READ_ONLY.search(cells[2]):
             marked |= row
-    assert not wrong, f'README default differs (parameter, README, code): {wrong}'
-    assert covered == set(specs), f'not in the README: {sorted(set(specs) - covered)}'
+    assert not wrong, f'{PAGE} default differs (parameter, page, code): {wrong}'
+    assert covered == set(specs), f'not in {PAGE}: {sorted(set(specs) - covered)}'
     read_only = {n for n, s in specs.items() if s.read_only}
     assert marked == read_only, (
-        f'read-only in the code, not marked in the README: {sorted(read_only - marked)}; '
-        f'marked (read-only) in the README, not read-only: {sorted(marked - read_only)}')
+        f'read-only in the code, not marked in {PAGE}: {sorted(read_only - marked)}; '
+        f'marked (read-only) in {PAGE}, not read-only: {sorted(marked - read_only)}')
 
 
 # ---------------------------------------------------------------------- topics, services
 def _message_types(tree):
-    """Imported message/service class name -> ``package/Type`` as the README writes it."""
+    """Imported message/service class name -> ``package/Type`` as the page writes it."""
     types = {}
     for node in ast.walk(tree):
         if isinstance(node, ast.ImportFrom) and (node.module or '').endswith(('.msg', '.srv')):
@@ -131,7 +135,7 @@ def _policy(node):
 
 
 def _qos_terms(text):
-    """A README QoS text as its sorted terms ('depth N' is 'keep last N')."""
+    """A QoS text of the page as its sorted terms ('depth N' is 'keep last N')."""
     return tuple(sorted({re.sub(r'^depth (\d+)$', r'keep last \1', t.strip())
                          for t in text.split(',')}))
 
@@ -214,23 +218,23 @@ def _node_endpoints():
 
 def test_topic_and_service_tables_match_the_sim_node():
     topics, services = _node_endpoints()
-    section = _readme_section('Topics and QoS')
+    section = _page_section('Topics and QoS')
     named = dict(re.findall(r'QoS "([^"]+)" = ([^.]+)\.', section))
-    assert named, 'README: no QoS "name" = ... definition'
+    assert named, f'{PAGE}: no QoS "name" = ... definition'
     shown = {}
     for cells in _rows(section, 'Topic'):
         qos = named.get(cells[2], cells[2])
         shown[_names(cells[0])[0]] = ('in' if '(in)' in cells[0] else 'out', cells[1],
                                       _qos_terms(qos))
     assert set(shown) == set(topics), (
-        f'README only: {sorted(set(shown) - set(topics))}; '
+        f'{PAGE} only: {sorted(set(shown) - set(topics))}; '
         f'code only: {sorted(set(topics) - set(shown))}')
     for column, k in (('direction (in)', 0), ('Type', 1), ('QoS', 2)):
         wrong = [(t, shown[t][k], topics[t][k]) for t in topics if shown[t][k] != topics[t][k]]
-        assert not wrong, f'README topic {column} differs (topic, README, code): {wrong}'
+        assert not wrong, f'{PAGE} topic {column} differs (topic, page, code): {wrong}'
     service_rows = {_names(c[0])[0]: c[1] for c in _rows(section, 'Service')}
     assert set(service_rows) == set(services)
     wrong = [(s, service_rows[s], services[s]) for s in services
              if service_rows[s] != services[s]]
-    assert not wrong, f'README service Type differs (service, README, code): {wrong}'
+    assert not wrong, f'{PAGE} service Type differs (service, page, code): {wrong}'
     assert len(topics) >= 15 and len(services) == 6

@@ -21,6 +21,7 @@ from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
 from rclpy.serialization import serialize_message
 
+from ground_sim.recording.errors import RecordingError
 from ground_sim.recording.reader import bag_info
 from ground_sim.recording.reader import iter_messages
 from ground_sim.recording.writer import McapRosWriter
@@ -139,6 +140,14 @@ def timing_errors(pairs):
     return steps, absolute, span_error
 
 
+def on_disk(path):
+    """{topic: message count} of a recording as far as it is on disk ({} while unreadable)."""
+    try:
+        return {topic: e['count'] for topic, e in bag_info(path)['topics'].items()}
+    except (FileNotFoundError, RecordingError):     # not yet, or a chunk half written
+        return {}
+
+
 def percentile(values, q):
     """Return the q-th percentile (nearest rank: a value of the sample) of values."""
     return float(np.percentile(values, q, method='inverted_cdf'))
@@ -187,22 +196,37 @@ def recorded(ros_context, tmp_path_factory):
     pub_joints = node.create_publisher(JointState, JOINTS_TOPIC, qos)
     pub_odom = node.create_publisher(Odometry, ODOM_TOPIC, qos)
     pub_ignored = node.create_publisher(String, IGNORED_TOPIC, qos)
+    executor = SingleThreadedExecutor(context=ros_context)
+    executor.add_node(node)
     recorder = start('ground_sim.nodes.recorder_node', '-o', path, '--discovery-period', 0.2,
                      '--chunk-duration', 0.5)
     try:
-        deadline = time.monotonic() + 15.0
-        while (pub_joints.get_subscription_count() < 1 or pub_odom.get_subscription_count() < 1):
-            if time.monotonic() > deadline or recorder.poll() is not None:
-                code, output = stop(recorder)
-                pytest.fail(f'recorder did not subscribe (exit {code}):\n{output}')
-            time.sleep(0.02)
-        time.sleep(0.3)
+        # Subscribed: our writers matched its readers (it subscribes once it has seen a writer).
+        def subscribed():
+            return (pub_joints.get_subscription_count() >= 1
+                    and pub_odom.get_subscription_count() >= 1)
+        spin_until(executor, lambda: subscribed() or recorder.poll() is not None, 15.0)
+        if not subscribed() or recorder.poll() is not None:
+            code, output = stop(recorder)
+            pytest.fail(f'recorder did not subscribe (exit {code}):\n{output}')
         published = {JOINTS_TOPIC: 0, ODOM_TOPIC: 0}
         ignored = String(data='not recorded')
-        t0 = time.monotonic_ns()
         late = []
         for k, payload in enumerate(joints):
-            deadline_ns = t0 + k * JOINT_PERIOD_NS
+            if k == 1:
+                # The sessions are up both ways once the recorder has written the first
+                # sample of each topic (a reader that completes its match after our writer
+                # saw it gets the first samples late, in a burst, by repair; the
+                # acknowledgement waits for a heartbeat, 3 s); then the 500 Hz schedule.
+                def first_written():
+                    return all(on_disk(path).get(topic, 0) >= 1 for topic in TOPICS)
+                spin_until(executor, lambda: first_written() or recorder.poll() is not None,
+                           15.0, period=0.05)
+                if not first_written() or recorder.poll() is not None:
+                    code, output = stop(recorder)
+                    pytest.fail(f'recorder wrote no first sample (exit {code}):\n{output}')
+                t0 = time.monotonic_ns() - JOINT_PERIOD_NS
+            deadline_ns = t0 + k * JOINT_PERIOD_NS if k else time.monotonic_ns()
             remaining = deadline_ns - time.monotonic_ns()
             if remaining > 0:
                 time.sleep(remaining * 1e-9)
@@ -214,11 +238,16 @@ def recorded(ros_context, tmp_path_factory):
                 published[ODOM_TOPIC] += 1
             if k % 100 == 0:
                 pub_ignored.publish(ignored)
-        time.sleep(0.5)
+        # stop it once it has written all of them (its chunks reach the file within
+        # chunk duration + flush period, 0.75 s); a loss fails test_recorder_loses_nothing
+        spin_until(executor, lambda: recorder.poll() is not None or all(
+            on_disk(path).get(topic, 0) >= n for topic, n in published.items()), 15.0,
+            period=0.1)
         code, output = stop(recorder)
     finally:
         if recorder.poll() is None:
             stop(recorder)
+        executor.shutdown()
         node.destroy_node()
     return {'path': path, 'joints': joints, 'odoms': odoms, 'published': published,
             'code': code, 'output': output, 'publish_late_ms': percentile(late, 99) * 1e-6}

@@ -2,7 +2,7 @@
 The shipped scenarios flown through the one harness: the Boeing FCTM figures, determinism,
 and the effect of each off-nominal condition against its nominal twin.
 
-The FCTM figures (shared/aircraft_data.md 7.1) are predictions of the model, not fitted:
+The FCTM figures (doc/aircraft_data.md 7.1) are predictions of the model, not fitted:
 all engines, lift-off about 3 s and 35 ft about 6.5 s after V_R; one engine inoperative,
 lift-off about 5 s and 35 ft at 10-12 s. Each test asserts the value measured here (a small
 multiple of the run-to-run spread, which is zero: the runs are deterministic) and that it is

@@ -635,3 +635,132 @@ def test_templates_list_every_key_with_its_unit():
                                (_MappingFile, 'joystick', _MappingFile())):
         built = schema.build(cls, yaml.safe_load(schema.template(cls, root))[root], root)
         assert built == default, root
+
+
+# ---------------------------------------------------------------------------------- YAML reading
+@pytest.mark.parametrize('text, where', [
+    ('scenario:\n  wind:\n    speed_kt: 5\n  wind:\n    speed_kt: 6\n',
+     "4:3: found duplicate key 'wind' (first at line 2)"),
+    ('a:\n  - 1\n  - b: 1\n    b: 2\n', "4:5: found duplicate key 'b' (first at line 3)"),
+    ('a: 1\r\na: 2\r\n', "2:1: found duplicate key 'a' (first at line 1)"),
+    ('campaign:\n  runs: 10\n   seed: 1\n', '3:8: mapping values are not allowed here'),
+    ('a: [1, 2\nb: 3\n', "2:2: expected ',' or ']', but got ':' (while parsing a flow "
+                         'sequence at line 1, column 4)'),
+    ('a: "open\n', '2:1: found unexpected end of stream (while scanning a quoted scalar at '
+                   'line 1, column 4)'),
+    ('a: 1\n---\nb: 2\n', '2:1: expected a single document in the stream, but found another '
+                          'document'),
+    ('a: 1\n\tb: 2\n', "2:1: found character '\\t' that cannot start any token"),
+    ('a: b\x07\n', '1:5: character #x0007: special characters are not allowed'),
+    ('a: 2024-13-45\n', "1:4: invalid date '2024-13-45': month must be in 1..12"),
+    ('? [a, b]\n: 1\n', '1:3: found unhashable key'),
+    ('a: *nope\n', "1:4: found undefined alias 'nope'"),
+    ('a: !!python/name:os.system\n', "1:4: could not determine a constructor for the tag "
+                                     "'tag:yaml.org,2002:python/name:os.system'"),
+])
+def test_invalid_yaml_is_one_line_with_the_file_line_and_column(tmp_path, text, where):
+    path = tmp_path / 'broken.yaml'
+    path.write_bytes(text.encode('utf-8'))
+    with pytest.raises(schema.SchemaError) as info:
+        schema.load_yaml(str(path))
+    assert str(info.value) == f'{path}:{where}'
+    with pytest.raises(ValueError) as info:                  # any class, same message
+        schema.parse_yaml(text.replace('\r\n', '\n'), 'text', ValueError)
+    assert type(info.value) is ValueError and str(info.value) == f'text:{where}'
+
+
+def test_read_yaml_gives_the_text_and_names_an_unreadable_file(tmp_path):
+    good = tmp_path / 'good.yaml'
+    good.write_bytes(b'a: 1e6\r\nb: [1, 2]\r\n')
+    assert schema.read_yaml(str(good)) == ('a: 1e6\nb: [1, 2]\n', {'a': 1e6, 'b': [1, 2]})
+    (tmp_path / 'empty.yaml').write_text('')
+    assert schema.read_yaml(str(tmp_path / 'empty.yaml')) == ('', None)
+    latin = tmp_path / 'latin1.yaml'
+    latin.write_bytes(b'a: 1\nb: caf\xe9\n')
+    for path, message in ((latin, f'{latin}:2:7: not UTF-8 text (invalid continuation byte)'),
+                          (tmp_path / 'no.yaml',
+                           f'{tmp_path}/no.yaml: cannot read: No such file or directory'),
+                          (tmp_path, f'{tmp_path}: cannot read: Is a directory')):
+        with pytest.raises(AircraftDataError) as info:
+            schema.read_yaml(str(path), AircraftDataError)
+        assert type(info.value) is AircraftDataError and str(info.value) == message
+
+
+def test_every_loader_turns_a_broken_file_into_its_error_in_one_line(tmp_path):
+    """Aircraft, scenario, campaign, profile, mapping, gains, node parameters, QoS metadata."""
+    from ground_sim.campaign.spec import CampaignError
+    from ground_sim.campaign.spec import load_campaign
+    from ground_sim.fcs.control_laws import load_pitch_law_config
+    from ground_sim.fcs.control_laws import PitchLawConfigError
+    from ground_sim.flight.scenario import load_scenario
+    from ground_sim.flight.scenario import ScenarioError
+    from ground_sim.pilots.mapping import load_mapping
+    from ground_sim.pilots.mapping import MappingError
+    from ground_sim.pilots.profile import load_profile
+    from ground_sim.pilots.profile import ProfileError
+    from ground_sim.recording.qos import parse_offered_qos_profiles
+    from ground_sim.runtime.node_config import ConfigError
+    from ground_sim.runtime.node_config import load_params_file
+    loaders = ((load_aircraft, AircraftDataError, 'aircraft'),
+               (load_scenario, ScenarioError, 'scenario'),
+               (load_campaign, CampaignError, 'campaign'),
+               (load_profile, ProfileError, 'pilot'),
+               (load_mapping, MappingError, 'joystick'),
+               (load_pitch_law_config, PitchLawConfigError, 'pitch_law'),
+               (load_params_file, ConfigError, '/**'))
+    for load, error, root in loaders:
+        dup = tmp_path / f'dup_{error.__name__}.yaml'
+        dup.write_text(f'{root}:\n  a: 1\n  a: 2\n')
+        syntax = tmp_path / f'syntax_{error.__name__}.yaml'
+        syntax.write_text(f'{root}:\n  a: 1\n  b: {{c: 1\n')
+        for path, where in ((dup, "3:3: found duplicate key 'a' (first at line 2)"),
+                            (syntax, "4:1: expected ',' or '}', but got '<stream end>' (while "
+                                     'parsing a flow mapping at line 3, column 6)')):
+            with pytest.raises(error) as info:
+                load(str(path))
+            assert type(info.value) is error and str(info.value) == f'{path}:{where}'
+    for load, error in ((load_aircraft, AircraftDataError), (load_mapping, MappingError),
+                        (load_pitch_law_config, PitchLawConfigError),
+                        (load_params_file, ConfigError)):
+        with pytest.raises(error, match='^' + str(tmp_path) + '/gone.yaml: cannot read: No such '
+                                        'file or directory$'):
+            load(str(tmp_path / 'gone.yaml'))
+    with pytest.raises(ValueError) as info:
+        parse_offered_qos_profiles('- history: keep_last\n  history: keep_all\n')
+    assert str(info.value) == ("offered_qos_profiles:2:3: found duplicate key 'history' "
+                               '(first at line 1)')
+
+
+def test_yaml_is_parsed_in_schema_only():
+    """One YAML reader: no other module of the package calls a PyYAML loading function."""
+    import ast
+    loading = {'load', 'safe_load', 'full_load', 'unsafe_load', 'load_all', 'safe_load_all',
+               'full_load_all', 'unsafe_load_all', 'compose', 'compose_all', 'parse', 'scan'}
+    callers = []
+    for root, _, files in os.walk(os.path.join(REPO, 'ground_sim')):
+        for f in files:
+            if not f.endswith('.py'):
+                continue
+            path = os.path.join(root, f)
+            with open(path, encoding='utf-8') as fh:
+                tree = ast.parse(fh.read())
+            callers += [f'{os.path.relpath(path, REPO)}:{n.lineno}' for n in ast.walk(tree)
+                        if isinstance(n, ast.Attribute) and n.attr in loading
+                        and isinstance(n.value, ast.Name) and n.value.id == 'yaml']
+    assert [c.split(':')[0] for c in callers] == ['ground_sim/schema.py'], callers
+
+
+def test_a_choice_that_may_be_empty_is_listed_readably():
+    from dataclasses import fields as dc_fields
+
+    from ground_sim.flight.scenario import Action
+    from ground_sim.flight.scenario import Scenario
+    from ground_sim.flight.scenario import ScenarioError
+    tree = {'events': [{'name': 'cut', 'trigger': {'kind': 'time_s', 'value': 5.0},
+                        'action': {'kind': 'engine_cut', 'engine': 'centre'}}]}
+    with pytest.raises(ScenarioError) as info:
+        schema.build(Scenario, tree, 'scenario', ScenarioError)
+    assert str(info.value) == ("scenario.events[0].action.engine: 'centre' is not one of "
+                               'left, right (or empty)')
+    field = next(f for f in dc_fields(Action) if f.name == 'engine')
+    assert schema.describe(field) == 'engine_cut: which engine (one of: left, right (or empty))'

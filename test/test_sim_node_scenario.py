@@ -2,7 +2,9 @@
 The sim node flies a scenario: the ``scenario`` parameter, ``~/load_scenario`` (a bad file is
 refused with its reason and the current scenario kept), ``/ground_sim/wind`` in ``map``, the
 runway condition in ``/ground_sim/outputs``, the latched ``/ground_sim/scenario``, and the
-recorder writing the scenario as MCAP metadata that ``ground-sim bag info`` prints.
+recorder writing the scenario as MCAP metadata that ``ground-sim bag info`` prints; a file that
+is not valid YAML is refused by ``~/load_scenario`` in one line (``file:line:column: problem``)
+with the node kept up, and stops a start-up cleanly.
 
 """
 
@@ -130,3 +132,72 @@ def test_aux_topics_are_decimated(tmp_path, harness_factory):  # noqa: F811
         assert set(round(t, 6) for t in a) <= set(round(t, 6) for t in s)
         w = stamps(wind)
         assert all(abs(b - c - 0.05) < 1e-9 for c, b in zip(w, w[1:]))
+
+
+#: not valid YAML, with the one-line reason ``~/load_scenario`` answers (after the file name)
+BROKEN_SCENARIOS = (
+    ('dup.yaml', 'scenario:\n  wind:\n    speed_kt: 5\n  wind:\n    speed_kt: 6\n',
+     ":4:3: found duplicate key 'wind' (first at line 2)"),
+    ('syntax.yaml', 'scenario:\n  runway: {surface: wet\n  wind: {speed_kt: 5}\n',
+     ":3:7: expected ',' or '}', but got ':' (while parsing a flow mapping at line 2, "
+     'column 11)'),
+)
+
+
+@pytest.mark.ros
+def test_load_scenario_refuses_invalid_yaml_and_stays_up(tmp_path, harness_factory):  # noqa: F811
+    from geometry_msgs.msg import Vector3Stamped
+    from std_msgs.msg import String
+    from std_srvs.srv import Trigger
+    from rclpy.qos import DurabilityPolicy
+    from rclpy.qos import QoSProfile
+    from rclpy.qos import ReliabilityPolicy
+
+    with sim_process(tmp_path, 'clock_mode:=paused', 'scenario:=tailwind',
+                     'step_count:=10') as proc:
+        h = harness_factory(proc)
+        latched = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        scen = h.subscribe(String, '/ground_sim/scenario', qos=latched)
+        wind = h.subscribe(Vector3Stamped, '/ground_sim/wind')
+        h.wait_until(lambda: scen, 20.0, 'the latched scenario')
+        for name, text, where in BROKEN_SCENARIOS:
+            path = tmp_path / name
+            path.write_text(text, encoding='utf-8')
+            assert all(r.successful for r in h.set_params(scenario=str(path)))
+            res = h.call(Trigger, '/ground_sim/load_scenario')
+            assert not res.success
+            assert res.message == f'scenario not loaded, keeping the current one: {path}{where}'
+            h.alive()
+        # the aircraft is read-only: a broken file there is refused as a parameter
+        (result,) = h.set_params(aircraft=str(tmp_path / 'dup.yaml'))
+        assert not result.successful and 'read-only' in result.reason, result.reason
+        # nothing changed: the tailwind still blows (+x of map), the scenario was not re-latched
+        n = len(wind)
+        assert h.call(Trigger, '/ground_sim/step').success
+        h.wait_until(lambda: len(wind) > n, 10.0, 'wind after the refusals')
+        assert wind[-1].vector.x > 3.0
+        assert [json.loads(m.data)['name'] for m in scen] == ['tailwind']
+        # the node answers a second, good call
+        assert all(r.successful for r in h.set_params(scenario='wet_rto'))
+        res = h.call(Trigger, '/ground_sim/load_scenario')
+        assert res.success, res.message
+        h.wait_until(lambda: json.loads(scen[-1].data)['name'] == 'wet_rto', 10.0,
+                     'the new latched scenario')
+        n = len(wind)
+        assert h.call(Trigger, '/ground_sim/step').success
+        h.wait_until(lambda: len(wind) > n, 10.0, 'wind after the good load')
+        assert math.hypot(wind[-1].vector.x, wind[-1].vector.y) == 0.0     # wet_rto is calm
+
+
+@pytest.mark.ros
+def test_a_broken_file_parameter_stops_the_start_up_cleanly(tmp_path):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('x:\n  a: 1\n  a: 2\n', encoding='utf-8')
+    line = f"cannot start: {bad}:3:3: found duplicate key 'a' (first at line 2)"
+    for param in ('scenario', 'aircraft', 'joystick.mapping_file'):
+        with sim_process(tmp_path, f'{param}:={bad}') as proc:
+            code = proc.wait(timeout=60)                    # the deadline of the start-up
+        log = (tmp_path / 'sim_node.log').read_text()
+        assert code == 1, (param, log[-3000:])
+        assert line in log and 'Traceback' not in log, (param, log[-3000:])

@@ -1,7 +1,8 @@
 # Boeing 737-800 class, MTOW, aft CG (33 % MAC), flaps 5, ISA sea level.
-# Built from shared/aircraft_data.md (section numbers "AD 3.x" below refer to it).
+# Built from doc/aircraft_data.md (section numbers "AD 3.x" below refer to it).
 # SI units, angles in rad (degrees in the comments), body axes FRD with origin at the CG.
-# Tags: [P] published, [D] derived, [E] engineering estimate, [C] calibrated.
+# Tags (defined there): [P] published, [D] derived, [E] engineering estimate, [C] calibrated,
+# [S] simulator model data, [T] third-party, [U] unconfirmed.
 # Every key is required except speeds.VR, landing_gear and ground_effect (see ground_sim.aircraft);
 # an unknown key is an error, and the loader lists every problem of the file at once.
 aircraft:

@@ -795,7 +795,7 @@ def calibration_section(res, aircraft):
         '## Calibrated and predicted figures', '',
         'Matching the paper where a parameter was fitted to it is by construction, not a '
         'validation. The aircraft file tags every number [P] published, [D] derived, '
-        '[E] estimate or [C] calibrated (shared/aircraft_data.md 4).', '',
+        '[E] estimate or [C] calibrated (doc/aircraft_data.md 4).', '',
         '| Figure | Paper | This model | Status |', '|---|---|---|---|',
         f'| V_R [m/s] | {p["nose_wheel_liftoff"][0]} | {res.speed:.2f} | calibrated: CLmax = '
         f'{a.CLmax} [C] sets V2 and V_R (Eq. 15) |',

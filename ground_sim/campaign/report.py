@@ -31,6 +31,7 @@ from ground_sim.campaign.stats import logistic_fit
 from ground_sim.campaign.stats import mean_interval
 from ground_sim.campaign.stats import paired_difference
 from ground_sim.campaign.stats import wilson
+from ground_sim.provenance import source_version
 
 #: inputs of the sensitivity analysis besides INPUTS
 EXTRA_SENSITIVITY = ('runway_depth_mm',)
@@ -126,7 +127,24 @@ def summarize(camp, table, info=None):
            'takeoff_steps_per_s': steps / wall if wall and flown else None, 'wall_s': wall,
            'engine': camp.engine, 'dt_s': 1e-3}
     out.update({k: v for k, v in info.items() if k not in out})
+    out.update(source_version())
+    out['first_runs'] = first_runs(table)
     return out
+
+
+#: runs of a campaign written out whole in its summary (``first_runs``)
+FIRST_RUNS = 10
+
+
+def first_runs(table, k=FIRST_RUNS):
+    """
+    The rows of the runs ``0 .. k-1`` (every variant, every column), sorted by run and
+    variant: what a re-run of the first ``k`` runs with the same seed must reproduce exactly
+    (a run's inputs depend on the seed and its index only).
+
+    """
+    rows = [r for r in table.to_pylist() if r['run'] < k]
+    return sorted(rows, key=lambda r: (r['run'], r['variant']))
 
 
 def sensitivity(r, bins=5):

@@ -63,7 +63,7 @@ from ground_sim.flight.scenario import Trigger
 from ground_sim.flight.scenario import Turbulence
 from ground_sim.model.runway import SURFACES
 from ground_sim.schema import build_file
-from ground_sim.schema import load_yaml
+from ground_sim.schema import read_yaml
 from ground_sim.schema import SchemaError
 from ground_sim.schema import spec
 from ground_sim.schema import validate
@@ -405,9 +405,7 @@ def load_campaign(path, runs=None):
         if not os.path.isfile(named):
             raise CampaignError(f'no campaign file {path!r}')
         path = named
-    with open(path, encoding='utf-8') as fh:
-        text = fh.read()
-    data = load_yaml(path)
+    text, data = read_yaml(path, CampaignError)
     if runs is not None:
         if isinstance(data, dict) and isinstance(data.get('campaign'), dict):
             data['campaign']['runs'] = runs

@@ -25,7 +25,7 @@ from ground_sim.units import KT
 PARTS = ('vmcg', 'vmu', 'field', 'abuse')
 DEFAULT_SCENARIO = 'normal'
 DEFAULT_VMCG_SCENARIO = 'oei_continued'
-#: plausibility figures of shared/aircraft_data.md 11.4 / 11.8 (79 t, flaps 5, SL ISA) [kt]
+#: plausibility figures of doc/aircraft_data.md 11.4 / 11.8 (79 t, flaps 5, SL ISA) [kt]
 PLAUSIBLE = {'v1_mcg': (105.0, 110.0), 'v1': 149.0, 'v_r': 153.0, 'v2': 159.0}
 
 
@@ -244,7 +244,7 @@ def write_report(result, out_dir):
           f'Scenario: `{result["scenario"]}`'
           + (f' (V_MCG: `{result["vmcg_scenario"]}`)' if 'vmcg_scenario' in result else '')
           + f'; {result["workers"]} worker processes. Every figure is a **prediction** of the '
-          'model (B737-800 class data of shared/aircraft_data.md, flown by the scripted '
+          'model (B737-800 class data of doc/aircraft_data.md 3, flown by the scripted '
           'pilot through the one harness), not flight-test data.', '']
     if 'vmcg' in result:
         r = result['vmcg']

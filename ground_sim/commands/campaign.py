@@ -40,6 +40,7 @@ def run(args):
     from ground_sim.campaign.runner import run_campaign
     from ground_sim.campaign.spec import CampaignError
     from ground_sim.campaign.spec import load_campaign
+    from ground_sim.commands.warmup import ensure_compiled
     from ground_sim.jsonable import to_jsonable
 
     if args.runs is not None and args.runs <= 0:
@@ -53,6 +54,8 @@ def run(args):
     except (CampaignError, FileNotFoundError) as exc:
         raise CommandError(str(exc)) from None
     out = args.out or f'campaign_{camp.name}'
+    # compile here, with a progress line, so that the workers load the code from the cache
+    ensure_compiled(('batch',) if camp.engine == 'batch' else ('flight',))
     table, info = run_campaign(camp, out, workers=args.workers, scheduler=args.scheduler,
                                resume=args.resume)
     summary = summarize(camp, table, info)

@@ -6,6 +6,7 @@ from ground_sim.analysis.figures import plot_takeoff
 from ground_sim.cli import CommandError
 from ground_sim.cli import print_json
 from ground_sim.commands.fly import print_flight_report
+from ground_sim.commands.warmup import ensure_compiled
 from ground_sim.flight.events import events_from_history
 from ground_sim.flight.events import RUNWAY_HALF_WIDTH
 from ground_sim.flight.harness import TakeoffResult
@@ -50,6 +51,7 @@ def run(args):
 
     fbw = not args.no_fbw
     profile = args.profile or ('normal_takeoff_fbw' if fbw else 'normal_takeoff')
+    ac = load_aircraft(args.aircraft)       # a bad file fails here, before any node starts
     sc, fbw_params = None, ()
     if args.scenario:
         sc, profile, fbw_params = _scenario_setup(args, fbw)
@@ -64,6 +66,9 @@ def run(args):
         raise CommandError(f'--foxglove-port must be in 0..65535, got {args.foxglove_port}')
     if args.record:
         os.makedirs(os.path.dirname(os.path.abspath(args.record)), exist_ok=True)
+    # the nodes load the compiled physics from the cache: compile it first, with a progress
+    # line, so that no node's constructor compiles while the bring-up waits for it
+    ensure_compiled(('flight',))
     history, info = run_bringup(clock=args.clock, pilot=args.pilot, profile=profile,
                                 record=args.record, fbw=fbw, aircraft=args.aircraft,
                                 t_max=args.t_max, log_dir=os.path.join(args.out, 'logs'),
@@ -71,7 +76,6 @@ def run(args):
                                 foxglove=args.foxglove_port if args.foxglove else None,
                                 fbw_trigger=args.fbw_trigger,
                                 scenario=sc.source_path if sc else None, fbw_params=fbw_params)
-    ac = load_aircraft(args.aircraft)
     prof = load_profile(profile) if args.pilot == 'scripted' else None
     vr = rotation_speed(ac) if prof is None else profile_rotation_speed(prof, ac)
     if len(history['t']) == 0:

@@ -114,7 +114,7 @@ def load_pitch_law_config(path=None, aircraft=None):
     if aircraft is None:
         from ground_sim.aircraft import load_aircraft
         aircraft = load_aircraft()
-    data = load_yaml(path) or {}
+    data = load_yaml(path, PitchLawConfigError) or {}
     section = data.get('pitch_law', {}) if isinstance(data, dict) else data
     limits = aircraft.actuators.elevator_limits
     problems = []

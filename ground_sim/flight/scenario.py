@@ -50,7 +50,7 @@ from ground_sim.model.wind import INTENSITY_W20
 from ground_sim.model.wind import MODELS
 from ground_sim.schema import build_file
 from ground_sim.schema import group
-from ground_sim.schema import load_yaml
+from ground_sim.schema import read_yaml
 from ground_sim.schema import SchemaError
 from ground_sim.schema import spec
 from ground_sim.schema import validate
@@ -340,9 +340,8 @@ def load_scenario(name_or_path):
 
     """
     path = scenario_path(name_or_path)
-    with open(path, encoding='utf-8') as fh:
-        text = fh.read()
-    sc = build_file(Scenario, path, 'scenario', ScenarioError, data=load_yaml(path))
+    text, data = read_yaml(path, ScenarioError)
+    sc = build_file(Scenario, path, 'scenario', ScenarioError, data=data)
     name = sc.name or os.path.splitext(os.path.basename(path))[0]
     object.__setattr__(sc, 'name', name)
     object.__setattr__(sc, 'source_text', text)

@@ -20,7 +20,7 @@ stroke rate follows from the implicit derivative of the split. The damping force
 and tire are added to the spring force: N = k_t delta + c_t delta_dot + F_d cos(phi) cos(theta),
 never negative (no pull), zero when the tire is off the runway.
 
-Tire forces (Hanke 747 model as in shared/aircraft_data.md 3.5 and 5): wheel drag
+Tire forces (Hanke 747 model as in doc/aircraft_data.md 3.5 and 5): wheel drag
 -(mu_roll + mu_breakout(v) + mu_brake b) N tanh(v_x / v_stiction), side force
 -mu_side N tanh(C_alpha alpha_t / mu_side) with the slip angle alpha_t = atan2(v_y, |v_x| + v0),
 the resultant held within mu_side N. v_x, v_y are the contact-point velocities along and across

@@ -21,7 +21,7 @@ from ground_sim.units import INCH
 from ground_sim.units import KT
 from ground_sim.units import PSI
 
-#: tire data not yet in the aircraft file (shared/aircraft_data.md 11.1, [T]/[U]):
+#: tire data not yet in the aircraft file (doc/aircraft_data.md 11.1, [T]/[U]):
 #: inflation [Pa] and width [m] of (nose, left main, right main)
 TIRE_PRESSURE = (185.0 * PSI, 205.0 * PSI, 205.0 * PSI)
 TIRE_WIDTH = (7.75 * INCH, 16.5 * INCH, 16.5 * INCH)

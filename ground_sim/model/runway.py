@@ -13,7 +13,7 @@ ground speed ``x = V / 100 kt`` and tire pressure ``p``::
 linear in pressure between the rows (held at 50 / 300 psi outside them), times the antiskid
 efficiency of 25.109(c)(2): on-off 0.30, quasi-modulating 0.50, fully modulating 0.80.
 The rule prints the rows as an image; these coefficients are those of the amendment 25-92
-preamble (63 FR 8318, 18 Feb 1998) as collected in ``shared/aircraft_data.md`` 11.6.
+preamble (63 FR 8318, 18 Feb 1998) as collected in ``doc/aircraft_data.md`` 11.6.
 Grooved or porous-friction-course wet runways: 70 % of the dry braking coefficient (25.109(d)).
 
 Contaminated (EASA AMC 25.1591), loose contaminant deeper than 3 mm: displacement drag per

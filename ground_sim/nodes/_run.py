@@ -3,8 +3,11 @@ How every node starts: one executor factory, and the ``main`` of a one-node exec
 
 :func:`make_executor` is the one place that builds an executor: every node (simulator, FBW,
 scripted pilot, joystick, recorder) gets its executor from it, never the
-MultiThreadedExecutor (measured in ``/work/shared/ros_notes.md``: it misses its timers on
-2 cores). The replay node publishes from its own paced loop and spins no executor.
+MultiThreadedExecutor. Measured on the 2-core machines CI uses (rclpy 7.1.5, Fast DDS 2.14.5),
+it misses its timers: a 1 kHz timer ran at 586-654 Hz with a p99 period error of 2.5-3.2 ms
+(the single-threaded executor: 999.9 Hz, 0.18-0.8 ms), and odometry between two
+processes took 9-55 ms (p50) with 40-80 % of the messages dropped (single-threaded: 0.45-0.9 ms).
+The replay node publishes from its own paced loop and spins no executor.
 
 :func:`run_node` is the ``main`` of the simulator, FBW and scripted pilot nodes: init rclpy,
 build the node, spin it, always clean up. The recorder (its own SIGINT flag, so that no

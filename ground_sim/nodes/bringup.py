@@ -28,6 +28,7 @@ import time
 from rcl_interfaces.msg import Parameter
 from rcl_interfaces.msg import ParameterType
 from rcl_interfaces.msg import ParameterValue
+from rcl_interfaces.srv import ListParameters
 from rcl_interfaces.srv import SetParameters
 import rclpy
 from rclpy.node import Node
@@ -174,6 +175,8 @@ class BringUp(Node):
                                      lambda m, t=topic: self._on_vector(t, m), qos)
         self.create_subscription(String, '/pilot/phase', self._on_phase, 10)
         self.set_params = self.create_client(SetParameters, '/ground_sim/set_parameters')
+        self._pings = {}     # node name -> (client, pending future or None)
+        self.answered = set()
 
     def _on_vector(self, topic, msg):
         t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
@@ -190,24 +193,52 @@ class BringUp(Node):
         while time.monotonic() < end:
             executor.spin_once(timeout_sec=min(0.05, max(end - time.monotonic(), 0.0)))
 
-    def ready(self, expected_nodes):
-        """True when every expected node is visible and the sim's parameters service is up."""
-        names = {n for n, _ in self.get_node_names_and_namespaces()}
-        return set(expected_nodes) <= names and self.set_params.service_is_ready()
+    def waiting_for(self, expected_nodes):
+        """
+        The expected nodes that have not yet declared themselves ready, sorted.
 
-    def set_clock_mode(self, executor, mode, timeout=5.0):
-        """Set the simulator's ``clock_mode`` parameter; returns (ok, reason)."""
+        A node is ready once it answers its ``~/list_parameters`` service: rclpy creates that
+        service in the node's constructor, but a node answers only when its constructor has
+        returned and its executor spins, i.e. after its start-up work (the simulator's trim
+        and the loading of its compiled physics). Each call is sent once the service is seen
+        and left pending until answered (DDS keeps the request), so a slow start-up only
+        takes longer; nothing is dropped.
+
+        """
+        for name in expected_nodes:
+            if name in self.answered:
+                continue
+            if name not in self._pings:
+                self._pings[name] = (self.create_client(ListParameters,
+                                                        f'/{name}/list_parameters'), None)
+            client, future = self._pings[name]
+            if future is None and client.service_is_ready():
+                self._pings[name] = (client, client.call_async(ListParameters.Request()))
+            elif future is not None and future.done():
+                self.answered.add(name)
+        return sorted(set(expected_nodes) - self.answered)
+
+    def set_clock_mode(self, executor, mode, timeout=30.0):
+        """
+        Set the simulator's ``clock_mode`` parameter; returns (ok, reason).
+
+        The request is sent again every 5 s without an answer, until ``timeout`` [s].
+
+        """
         req = SetParameters.Request()
         req.parameters = [Parameter(name='clock_mode', value=ParameterValue(
             type=ParameterType.PARAMETER_STRING, string_value=mode))]
-        future = self.set_params.call_async(req)
         end = time.monotonic() + timeout
-        while not future.done() and time.monotonic() < end:
-            executor.spin_once(timeout_sec=0.05)
-        if not future.done():
-            return False, 'no answer from /ground_sim/set_parameters'
-        res = future.result().results[0]
-        return bool(res.successful), res.reason
+        while time.monotonic() < end:
+            future = self.set_params.call_async(req)
+            retry = min(time.monotonic() + 5.0, end)
+            while not future.done() and time.monotonic() < retry:
+                executor.spin_once(timeout_sec=0.05)
+            if future.done():
+                res = future.result().results[0]
+                return bool(res.successful), res.reason
+        return False, (f'no answer from /ground_sim/set_parameters (node ground_sim of '
+                       f'sim_node) in {timeout:.0f} s')
 
 
 NODE_NAMES = {'sim_node': 'ground_sim', 'fbw_node': 'fbw', 'scripted_pilot': 'scripted_pilot',
@@ -264,8 +295,17 @@ def run_bringup(clock='realtime', pilot='scripted', profile='normal_takeoff_fbw'
         for name, argv in cmds:
             children.start(name, argv)
         expected = [NODE_NAMES[n] for n, _ in cmds]
-        end = time.monotonic() + ready_timeout
-        while not node.ready(expected):
+        process = {NODE_NAMES[n]: n for n, _ in cmds}
+        t_start = time.monotonic()
+        last = 0.0
+        while True:
+            waiting = node.waiting_for(expected)
+            if not waiting:
+                break
+            if progress and time.monotonic() - last > 2.0:
+                last = time.monotonic()
+                line.write('  waiting for ' + ', '.join(f'{w} ({process[w]})' for w in waiting)
+                           + f' to start ... {last - t_start:.0f} s')
             node.spin_for(executor, 0.2)
             _interrupted(stop)
             dead = children.exited()
@@ -273,10 +313,11 @@ def run_bringup(clock='realtime', pilot='scripted', profile='normal_takeoff_fbw'
                 n, code = next(iter(dead.items()))
                 raise RuntimeError(f'{n} exited with code {code} during start-up:\n'
                                    f'{children.tail(n)}')
-            if time.monotonic() > end:
-                missing = set(expected) - {n for n, _ in node.get_node_names_and_namespaces()}
-                raise RuntimeError(f'nodes not up after {ready_timeout:.0f} s: '
-                                   f'{", ".join(sorted(missing)) or "sim parameters service"}')
+            if time.monotonic() - t_start > ready_timeout:
+                raise RuntimeError(
+                    f'not ready after {ready_timeout:.0f} s (no answer to ~/list_parameters): '
+                    + ', '.join(f'{w} ({process[w]}; log {children.log_dir}/{process[w]}.log)'
+                                for w in waiting))
         node.spin_for(executor, 1.0)   # let the subscriptions match before the clock starts
         if foxglove is not None and progress:
             line.stream.write(f'  live view: Foxglove -> open connection -> '

@@ -581,12 +581,23 @@ class SimNode(Node):
         return self._timed(self._do_load_scenario, request, response)
 
     def _do_load_scenario(self, request, response):
-        """Load the ``scenario`` parameter's file; a bad one changes nothing."""
+        """
+        Load the ``scenario`` parameter's file; a bad one changes nothing.
+
+        A file that cannot be read, is not valid YAML or fails its checks answers
+        ``success: false`` with the one-line reason (``file:line:column: problem`` for
+        invalid YAML); any other failure of the build is answered the same way, with its
+        type, so that no scenario file can take the node down.
+
+        """
         try:
             sim, env, sc = self._build(self.cfg)
-        except (OSError, ValueError) as exc:
+        except Exception as exc:  # noqa: BLE001 - answer every failure, keep the node up
+            reason = str(exc) if isinstance(exc, (OSError, ValueError)) else (
+                f'{type(exc).__name__}: {exc}')
             response.success = False
-            response.message = f'scenario not loaded, keeping the current one: {exc}'
+            response.message = ('scenario not loaded, keeping the current one: '
+                                + ' '.join(reason.split()))
             self.get_logger().error(response.message)
             return response
         self.scenario = sc

@@ -3,7 +3,8 @@ The ``offered_qos_profiles`` metadata of rosbag2 channels: build, write and pars
 
 rosbag2 stores, per topic, the QoS profiles its publishers offered as a YAML list (bag
 metadata version 9 writes the policies by name, versions <= 8 as rmw enum integers).
-Written with ``yaml.safe_dump``, parsed with ``yaml.safe_load``. Pure module: no rclpy.
+Written with ``yaml.safe_dump``, parsed with :func:`ground_sim.schema.parse_yaml` (the
+package's one YAML reader). Pure module: no rclpy.
 """
 
 from typing import Dict
@@ -13,6 +14,8 @@ from typing import Optional
 from typing import Union
 
 import yaml
+
+from ground_sim.schema import parse_yaml
 
 __all__ = ['offered_qos_profiles_yaml', 'parse_offered_qos_profiles', 'qos_profile']
 
@@ -134,10 +137,7 @@ def parse_offered_qos_profiles(text: str) -> List[Dict[str, object]]:
     """
     if not text or not text.strip():
         return []
-    try:
-        items = yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        raise ValueError(f'offered_qos_profiles is not YAML: {err}') from None
+    items = parse_yaml(text, 'offered_qos_profiles', ValueError)
     if items is None:
         return []
     if not isinstance(items, list):

@@ -389,8 +389,14 @@ def load_params_file(path=None, node_name='ground_sim'):
     dict
         Dotted name -> value.
 
+    Raises
+    ------
+    ConfigError
+        A missing or unreadable file, or invalid YAML: one line with the file name (and
+        the line and column).
+
     """
-    data = load_yaml(path or config_path('sim.yaml'))
+    data = load_yaml(path or config_path('sim.yaml'), ConfigError)
     out = {}
     for key in ('/**', node_name, '/' + node_name):
         block = (data or {}).get(key)
