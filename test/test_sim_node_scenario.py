@@ -56,7 +56,10 @@ def test_scenario_parameter_service_topics_and_recording(tmp_path, harness_facto
                               '--discovery-period', 0.2, env=node_env(tmp_path),
                               stdout=rec_log, stderr=subprocess.STDOUT)
         try:
-            h.spin_for(2.0)                                     # let the recorder discover
+            # the recorder has subscribed to every topic the test reads back from its file
+            h.wait_until(lambda: all(h.node.count_subscribers(t) >= 2 for t in (
+                '/ground_sim/scenario', '/ground_sim/wind', '/ground_sim/outputs')), 30.0,
+                'the recorder on the scenario, wind and outputs topics')
             assert h.call(Trigger, '/ground_sim/step').success
             h.wait_until(lambda: wind and outs, 10.0, 'wind and outputs')
             # 10 kt from behind (from 180 deg on runway 000): the air moves along +x of map,
