@@ -238,6 +238,12 @@ class Simulator:
         return _read_only(self._xs[N_X:])
 
     @property
+    def xs_view(self):
+        """Read-only view (no copy) of the whole state: the 12 rigid-body states, then the 6
+        lags [SI, rad] (what the compiled environment and batch engine read)."""
+        return _read_only(self._xs)
+
+    @property
     def y_view(self):
         """
         Read-only view (no copy) of the outputs at the current state (``state.Y``) [SI, rad].

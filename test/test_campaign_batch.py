@@ -1,8 +1,9 @@
 """
 The batched compiled engine (ground_sim.campaign.batch) against the one harness.
 
-The compiled pilot and pitch law equal their Python versions step by step, and a batch of
-takeoffs (different aircraft, techniques, law switches, an abusive full-aft rotation) equals
+The compiled pilot equals its Python version step by step (the pitch law exists once, in
+ground_sim.fcs.control_laws, and the batch runs it), and a batch of takeoffs (different
+aircraft, techniques, law switches, an abusive full-aft rotation) equals
 :func:`ground_sim.flight.harness.run_takeoff` with the same parameters bit for bit: events,
 extremes, the final state and the recorded time histories.
 """
@@ -15,17 +16,12 @@ import pytest
 
 from ground_sim.aircraft import load_aircraft
 from ground_sim.aircraft import with_cg_shift
+from ground_sim.campaign import batch
 from ground_sim.campaign.batch import fbw_stick as fbw_stick_nb
 from ground_sim.campaign.batch import fly_batch
-from ground_sim.campaign.batch import LAW_OUT
-from ground_sim.campaign.batch import LAW_STATE
-from ground_sim.campaign.batch import law_config_array
-from ground_sim.campaign.batch import law_reset
-from ground_sim.campaign.batch import law_step
 from ground_sim.campaign.batch import RECORD
-from ground_sim.fcs.control_laws import LawInputs
+from ground_sim.fcs import control_laws
 from ground_sim.fcs.control_laws import load_pitch_law_config
-from ground_sim.fcs.control_laws import MODES
 from ground_sim.fcs.control_laws import PitchLaw
 from ground_sim.fcs.control_laws import TailGeometry
 from ground_sim.flight.harness import run_takeoff
@@ -65,50 +61,9 @@ def test_fbw_stick_equals_python():
                     fbw_stick(theta, rate, 12 * DEG, 0.1745, full)
 
 
-@pytest.mark.parametrize('switches', [{}, {'protection_enabled': False},
-                                      {'sas_enabled': False}, {'wow_debounce': 0.0}])
-def test_law_step_equals_pitchlaw_step_by_step(aircraft, switches):
-    """3000 random periods (modes, saturation, protection, NaN inputs): equal outputs."""
-    ac = aircraft[0]
-    cfg = replace(load_pitch_law_config(), **switches)
-    geo = TailGeometry.from_aircraft(ac)
-    law = PitchLaw(cfg, geo)
-    c = law_config_array(cfg, geo)
-    s = np.empty(len(LAW_STATE))
-    out = np.empty(len(LAW_OUT))
-    law_reset(s)
-    rng = np.random.default_rng(5)
-    wow = [True, True]
-    seen_modes, seen_protect, seen_sat = set(), False, False
-    for k in range(3000):
-        if rng.random() < 0.02:
-            wow = [bool(rng.random() < 0.5), bool(rng.random() < 0.7)]
-        inp = LawInputs(stick=float(rng.uniform(-1.3, 1.3)), q=float(rng.normal(0.0, 0.05)),
-                        theta=float(rng.uniform(-0.02, 0.25)), wow_nose=wow[0],
-                        wow_main=wow[1], main_stroke=float(rng.uniform(0.0, 0.4)),
-                        main_load=float(rng.uniform(-1e4, 3e5)),
-                        h_gear=float(rng.uniform(-0.1, 12.0)))
-        if rng.random() < 0.01:
-            inp.q = math.nan
-        if rng.random() < 0.01:
-            inp.stick = math.inf
-        ref = law.step(inp)
-        law_step(c, s, inp.stick, inp.q, inp.theta, inp.wow_nose, inp.wow_main,
-                 inp.main_stroke, inp.main_load, inp.h_gear, out)
-        got = dict(zip(LAW_OUT, out))
-        assert got['elevator'] == ref.elevator, k
-        assert got['q_cmd'] == ref.q_cmd and got['q_cmd_pilot'] == ref.q_cmd_pilot, k
-        assert MODES[int(got['mode'])] == ref.mode, k
-        assert (got['theta_limit'] == ref.theta_limit
-                or (math.isnan(got['theta_limit']) and math.isnan(ref.theta_limit))), k
-        assert bool(got['protection_active']) == ref.protection_active, k
-        assert got['integrator'] == ref.integrator, k
-        assert bool(got['saturated']) == ref.saturated, k
-        seen_modes.add(ref.mode)
-        seen_protect |= ref.protection_active
-        seen_sat |= ref.saturated
-    assert seen_modes == set(MODES) and seen_sat
-    assert seen_protect == cfg.protection_enabled
+def test_the_batch_flies_the_one_pitch_law():
+    """The batch engine runs the law PitchLaw runs: no second implementation to compare."""
+    assert batch.law_step is control_laws.law_step and batch.law_reset is control_laws.law_reset
 
 
 def test_batch_equals_single_harness(aircraft):
@@ -200,8 +155,8 @@ def test_batch_campaign_rows_equal_the_harness(tmp_path):
     """engine batch: each row's outcomes equal run_takeoff of the run's scenario, bitwise."""
     from scipy import stats
 
-    from ground_sim.campaign.batch import ENV
-    from ground_sim.campaign.batch import env_array
+    from ground_sim.flight.environment import ENV
+    from ground_sim.flight.environment import env_array
     from ground_sim.campaign.runner import batch_rows
     from ground_sim.campaign.runner import fly_takeoff
     from ground_sim.campaign.runner import takeoff_parameters
@@ -279,8 +234,8 @@ def test_batch_engine_refuses_what_it_cannot_fly(tmp_path):
     (tmp_path / 'direct.yaml').write_text('scenario:\n  pilot:\n    profile: normal_takeoff\n')
     (tmp_path / 'gusts.yaml').write_text('scenario:\n  wind:\n    gusts:\n' + gusts)
     for scenario, words in ((tmp_path / 'direct.yaml', 'the batch engine flies a FBW profile'),
-                            (tmp_path / 'gusts.yaml', 'scenario.wind.gusts: the batch engine '
-                                                      'flies at most 4 gusts')):
+                            (tmp_path / 'gusts.yaml', 'scenario.wind.gusts: at most 4 gusts, '
+                                                      'got 5')):
         path = tmp_path / 'b.yaml'
         path.write_text(f'campaign:\n  scenario: {scenario}\n  engine: batch\n')
         with pytest.raises(CampaignError) as err:
@@ -347,6 +302,44 @@ def test_batch_environment_equals_the_harness():
     assert b.steps[2] * 1e-3 == pytest.approx(22.24, abs=0.05)
     # the cut costs distance: 35 ft 1445 m further down the runway (2243 m -> 3688 m)
     assert b.events[1, 3, 1] - b.events[0, 3, 1] == pytest.approx(1445.2, abs=5.0)
+
+
+def test_batch_von_karman_standing_water_and_slope_equal_the_harness():
+    """
+    Von Karman turbulence, 6 mm of standing water, a 1.5 % downhill and a 1 % uphill runway,
+    with the lateral pilot: each batch row equals run_takeoff with the scenario's
+    Environment bit for bit, every extreme (lateral ones included) too.
+    """
+    from ground_sim.flight.environment import scenario_aircraft
+    from ground_sim.flight.scenario import load_scenario
+    from ground_sim.flight.scenario import Turbulence
+    from ground_sim.flight.scenario_run import scenario_profile
+    base = load_scenario('normal')
+    vk = replace(base, wind=replace(base.wind, speed_kt=10.0, from_deg=240.0,
+                                    turbulence=Turbulence('von_karman', w20_kt=25.0, seed=3)))
+    water = replace(base, runway=replace(base.runway, surface='standing_water', depth_mm=6.0))
+    down = replace(base, runway=replace(base.runway, slope_pct=-1.5))
+    up = replace(base, runway=replace(base.runway, slope_pct=1.0))
+    scs = [vk, water, down, up]
+    ac = scenario_aircraft(base)
+    lat = scenario_profile(base).lateral
+    cfg = load_pitch_law_config(aircraft=ac)
+    b = fly_batch([ac] * 4, 2.5 * DEG, 8.0 * DEG, cfg, environment=scs, lateral=[lat] * 4,
+                  record_every=10, t_max=80.0)
+    for i, sc in enumerate(scs):
+        sim, res = _harness(ac, sc, cfg, lat, 2.5 * DEG, 8.0 * DEG)
+        assert_row_is_the_harness(b, i, sim, res)
+        ex = dict(zip(batch.EXTREMES, b.extremes[i]))
+        s = res.summary
+        assert (ex['max_pitch'] / DEG, ex['min_tail_clearance'], ex['max_abs_psi'] / DEG,
+                ex['max_abs_y_e']) == (s['max_pitch_deg'], s['min_tail_clearance_m'],
+                                       s['max_abs_heading_deg'],
+                                       s['max_abs_lateral_offset_m']), i
+    # the physics: the loose water's drag and the uphill slope lengthen the run to V_R, the
+    # downhill slope shortens it; the turbulence moves the aircraft off the centre line
+    x_vr = b.events[:, 0, 1]
+    assert x_vr[1] > x_vr[2] and x_vr[3] > x_vr[2]
+    assert dict(zip(batch.EXTREMES, b.extremes[0]))['max_abs_y_e'] > 0.0
 
 
 def test_campaign_sensor_biases_on_the_batch_engine(tmp_path):

@@ -23,11 +23,14 @@ CAMPAIGN_RESULTS = sorted(glob.glob(os.path.join(REPO, 'doc', 'campaign', '*.jso
 pytestmark = pytest.mark.slow
 
 
+def _nan(v):
+    """NaN, or None: the summary's JSON writes a NaN as null."""
+    return v is None or (isinstance(v, float) and math.isnan(v))
+
+
 def _same(a, b):
-    """Equal, NaN equal to NaN (a JSON round trip keeps every float exactly)."""
-    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
-        return True
-    return a == b
+    """Equal, NaN equal to NaN and to null (a JSON round trip keeps every float exactly)."""
+    return (_nan(a) and _nan(b)) or a == b
 
 
 def _in_history(commit):

@@ -1,4 +1,10 @@
-"""Pitch law and tail-strike protection: unit behaviour and nonlinear closed-loop takeoffs."""
+"""
+Pitch law and tail-strike protection: unit behaviour and nonlinear closed-loop takeoffs.
+
+The law exists once, compiled (``control_laws.law_step``); :class:`PitchLaw` runs it, so
+these tests pin its behaviour with numbers: mode debounce timing, the protection's limit from
+the geometry, anti-windup, bad inputs, and the state the Python face reads and writes.
+"""
 
 from dataclasses import replace
 import math
@@ -8,8 +14,10 @@ import pytest
 
 from ground_sim.aircraft import load_aircraft
 from ground_sim.aircraft import with_cg_shift
+from ground_sim.fcs.control_laws import LAW_STATE
 from ground_sim.fcs.control_laws import LawInputs
 from ground_sim.fcs.control_laws import load_pitch_law_config
+from ground_sim.fcs.control_laws import MODES
 from ground_sim.fcs.control_laws import PitchLaw
 from ground_sim.fcs.control_laws import PitchLawConfig
 from ground_sim.fcs.control_laws import TailGeometry
@@ -89,7 +97,7 @@ def test_nan_stick_gives_neutral_demand():
     assert out.q_cmd_pilot == 0.0 and math.isfinite(out.elevator)
 
 
-@pytest.mark.parametrize('field', ['q', 'theta', 'main_stroke', 'h_gear'])
+@pytest.mark.parametrize('field', ['q', 'theta', 'main_stroke', 'h_gear', 'main_load'])
 def test_nan_measurement_holds_the_last_command(field):
     law = PitchLaw(CFG, TailGeometry.from_aircraft(AC))
     good = LawInputs(stick=0.3, q=0.01, theta=0.05, wow_nose=False, wow_main=True)
@@ -113,6 +121,145 @@ def test_protection_also_acts_with_the_sas_off():
     bare = PitchLaw(replace(CFG, sas_enabled=False, protection_enabled=False), geo).step(inp)
     assert bare.elevator == pytest.approx(max(-(CFG.k_ff + CFG.k_q) * CFG.q_max,
                                               CFG.elevator_min))
+
+
+def _modes(law, inputs):
+    """The mode after each of ``inputs`` (LawInputs)."""
+    return [law.step(inp).mode for inp in inputs]
+
+
+def test_mode_changes_once_the_debounce_time_has_passed():
+    """At 100 Hz and 0.1 s: a weight-on-wheels change takes effect at its 10th period."""
+    assert CFG.rate_hz == 100.0 and CFG.wow_debounce == 0.1
+    geo = TailGeometry.from_aircraft(AC)
+    ground = LawInputs(wow_nose=True, wow_main=True)
+    mains = LawInputs(wow_nose=False, wow_main=True)
+    air = LawInputs(wow_nose=False, wow_main=False)
+    law = PitchLaw(CFG, geo)
+    assert _modes(law, [mains] * 11) == ['ground'] * 9 + ['rotation'] * 2
+    assert _modes(law, [air] * 10) == ['rotation'] * 9 + ['flight']
+    # a return before the 10th period cancels the change; the count then starts again
+    law = PitchLaw(CFG, geo)
+    assert _modes(law, [mains] * 9 + [ground] + [mains] * 10) == ['ground'] * 19 + ['rotation']
+    # a pending change to another mode restarts the count (5 + 10 periods, not 10)
+    law = PitchLaw(CFG, geo)
+    assert _modes(law, [mains] * 5 + [air] * 10) == ['ground'] * 14 + ['flight']
+    # no debounce: at once
+    law = PitchLaw(replace(CFG, wow_debounce=0.0), geo)
+    assert _modes(law, [mains, air, ground]) == ['rotation', 'flight', 'ground']
+
+
+def test_ground_mode_elevator_and_trim():
+    """On three wheels: elevator = -(k_ff + k_q) q_cmd + trim, no integrator, clamped."""
+    law = PitchLaw(CFG, TailGeometry.from_aircraft(AC))
+    out = law.step(LawInputs(stick=0.5))
+    assert out.q_cmd == out.q_cmd_pilot == 0.5 * 0.1745
+    assert out.elevator == pytest.approx(-(1.2 + 3.5) * 0.5 * 0.1745, rel=1e-12)   # -0.410 rad
+    assert out.integrator == 0.0 and not out.saturated and not out.protection_active
+    # full aft asks -0.820 rad: clamped at elevator_min (the aircraft's -0.4363 rad)
+    out = law.step(LawInputs(stick=1.7))
+    assert out.q_cmd_pilot == CFG.q_max and out.elevator == CFG.elevator_min == -0.4363
+    assert out.saturated
+    trimmed = PitchLaw(replace(CFG, elevator_trim=0.05), TailGeometry.from_aircraft(AC))
+    assert trimmed.step(LawInputs(stick=0.0)).elevator == 0.05
+
+
+def test_protection_limit_is_the_strike_attitude_less_the_margin():
+    """theta_limit from the geometry, the mean stroke, tire deflection and wheel height."""
+    geo = TailGeometry.from_aircraft(AC)
+    law = PitchLaw(CFG, geo)
+
+    def by_hand(stroke, load, h):
+        z_contact = geo.z_axle_full_extension - stroke + geo.tire_radius \
+            - load / geo.tire_stiffness
+        return math.atan2(z_contact - geo.z_tail + h, geo.x_main - geo.x_tail) - CFG.margin
+
+    # static point (aircraft_data 3.5, 3.10): strike at 9.17 deg, limit 1.00 deg below it
+    out = law.step(LawInputs(main_stroke=0.295, main_load=358.9e3))
+    assert out.theta_limit / DEG == pytest.approx(8.162, abs=0.001)
+    assert out.theta_limit == pytest.approx(by_hand(0.295, 358.9e3, 0.0), abs=1e-12)
+    assert out.theta_limit == geo.strike_attitude(0.295, geo.tire_deflection(358.9e3)) \
+        - CFG.margin
+    # airborne: height adds clearance; a negative height or load counts as zero
+    out = law.step(LawInputs(wow_nose=False, wow_main=False, main_stroke=0.0, h_gear=2.0))
+    assert out.theta_limit == pytest.approx(by_hand(0.0, 0.0, 2.0), abs=1e-12)
+    out = law.step(LawInputs(main_stroke=0.1, main_load=-5e3, h_gear=-0.05))
+    assert out.theta_limit == pytest.approx(by_hand(0.1, 0.0, 0.0), abs=1e-12)
+    # the demand is limited to (theta_limit - theta) / t_anticipation below the off height ...
+    lim = by_hand(0.0, 0.0, 9.0)
+    out = law.step(LawInputs(stick=1.0, theta=lim - 0.03, main_stroke=0.0, h_gear=9.0))
+    assert out.protection_active and out.q_cmd == pytest.approx(0.03 / 0.6, rel=1e-9)
+    # ... and not above it (10 m)
+    out = law.step(LawInputs(stick=1.0, theta=lim + 0.1, main_stroke=0.0, h_gear=10.0))
+    assert not out.protection_active and out.q_cmd == CFG.q_max
+
+
+@pytest.mark.parametrize('switches', [{}, {'protection_enabled': False},
+                                      {'sas_enabled': False}, {'wow_debounce': 0.0}])
+def test_random_inputs_never_give_nan_or_leave_the_limits(switches):
+    """3000 random periods (modes, saturation, protection, NaN and inf inputs)."""
+    cfg = replace(CFG, **switches)
+    law = PitchLaw(cfg, TailGeometry.from_aircraft(AC))
+    rng = np.random.default_rng(5)
+    wow = [True, True]
+    seen_modes, seen_sat, seen_hold = set(), False, 0
+    for k in range(3000):
+        if rng.random() < 0.02:
+            wow = [bool(rng.random() < 0.5), bool(rng.random() < 0.7)]
+        inp = LawInputs(stick=float(rng.uniform(-1.3, 1.3)), q=float(rng.normal(0.0, 0.05)),
+                        theta=float(rng.uniform(-0.02, 0.25)), wow_nose=wow[0],
+                        wow_main=wow[1], main_stroke=float(rng.uniform(0.0, 0.4)),
+                        main_load=float(rng.uniform(-1e4, 3e5)),
+                        h_gear=float(rng.uniform(-0.1, 12.0)))
+        bad = rng.random() < 0.01
+        if bad:
+            inp.q = math.nan
+        if rng.random() < 0.01:
+            inp.stick = math.inf
+        before = law.snapshot()
+        out = law.step(inp)
+        assert cfg.elevator_min <= out.elevator <= cfg.elevator_max, k
+        values = (out.elevator, out.q_cmd, out.q_cmd_pilot, out.theta_limit, out.integrator)
+        assert all(math.isfinite(v) for v in values), k
+        assert out.mode == law.mode and out.integrator == law.integrator, k
+        if bad:
+            assert np.array_equal(law.snapshot(), before), k     # nothing moved
+            seen_hold += 1
+        seen_modes.add(out.mode)
+        seen_sat |= out.saturated
+    assert seen_modes == set(MODES) and seen_sat and seen_hold > 10
+
+
+def test_the_python_face_reads_and_writes_the_compiled_state():
+    geo = TailGeometry.from_aircraft(AC)
+    law = PitchLaw(CFG, geo)
+    assert law.mode == 'ground' and law.integrator == 0.0 and law.dt == 0.01
+    assert law.config is CFG and law.geometry is geo
+    law.mode = 'rotation'
+    law.integrator = 0.02
+    assert law.mode == 'rotation' and law.integrator == 0.02
+    with pytest.raises(ValueError):
+        law.mode = 'taxi'
+    rot = LawInputs(stick=0.2, q=0.01, wow_nose=False)
+    saved = law.snapshot()
+    assert saved.shape == (len(LAW_STATE),)
+    first = law.step(rot)
+    assert first.integrator == pytest.approx(0.02 + (0.2 * CFG.q_max - 0.01) * 0.01, rel=1e-12)
+    # restored, the same period gives the same output bit for bit
+    law.restore(saved)
+    assert law.step(rot) == first
+    assert law.snapshot(saved) is saved and np.array_equal(saved, law.snapshot())
+    # a new configuration keeps the state and acts at the next step
+    law.config = replace(CFG, q_max=0.1)
+    assert law.integrator == first.integrator and law.mode == 'rotation'
+    assert law.step(rot).q_cmd_pilot == 0.2 * 0.1
+    law.reset()
+    assert law.mode == 'ground' and law.integrator == 0.0
+    # before any good sample a bad one gives the trim elevator and no limit
+    held = law.step(LawInputs(theta=math.nan))
+    assert held.elevator == CFG.elevator_trim and math.isnan(held.theta_limit)
+    with pytest.raises(AttributeError):
+        law.something = 1                       # the state is the array, nothing else
 
 
 def _fly(ac, full_aft, protection=True):

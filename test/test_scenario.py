@@ -232,7 +232,7 @@ def test_actuator_faults():
     cmd[U.DELTA_E] = -0.2
     for _ in range(100):
         sim.step(env(sim.t, sim, cmd), n=10)
-    jammed = env._pending[0].state['position']
+    jammed = env.event_state('j')['position']
     assert sim.lag_view[L.DELTA_E] == pytest.approx(jammed, abs=1e-6)
     assert jammed < 0.0                  # it had started to move towards -0.2
     run = [{'name': 'r', 'trigger': {'kind': 'time_s', 'value': 0.0},
@@ -281,7 +281,7 @@ def test_rto_autobrake_fires_with_the_levers_above_90_kt():
     sim, env, u = _flying_start(sc, speed=0.0)      # armed: on the ground below 60 kt
     assert env(sim.t, sim, u)[U.BRAKE_L] == 0.0
     sim2, env2, _ = _flying_start(sc, speed=100.0 * KT)
-    env2._autobrake['armed'] = True
+    env2.state[envmod.ES_AB_ARMED] = 1.0           # as after a stop below 60 kt
     idle = u.copy()
     idle[U.THROTTLE_L] = idle[U.THROTTLE_R] = 0.0
     assert env2(sim2.t, sim2, u)[U.BRAKE_L] == 0.0            # levers up: nothing
@@ -289,7 +289,7 @@ def test_rto_autobrake_fires_with_the_levers_above_90_kt():
     assert c[U.BRAKE_L] == c[U.BRAKE_R] == 1.0                 # levers idle above 90 kt
     # below 90 kt wheel speed it does not fire
     sim3, env3, _ = _flying_start(sc, speed=80.0 * KT)
-    env3._autobrake['armed'] = True
+    env3.state[envmod.ES_AB_ARMED] = 1.0
     assert env3(sim3.t, sim3, idle)[U.BRAKE_L] == 0.0
     assert envmod.AUTOBRAKE_FIRE_KT == 90.0
 

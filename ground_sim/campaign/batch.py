@@ -5,9 +5,10 @@ Structure of arrays, one row per aircraft, ``numba.prange`` over the aircraft; e
 the loop of :func:`ground_sim.flight.harness.run_takeoff` with a pitch law (``law=``): at
 every physics step (one tick per step)
 
-1. the event detector (:class:`ground_sim.flight.events.EventDetector`: V_R, nose-wheel and
-   main-gear lift-off, 35 ft, stop, tail strike, runway exit; max pitch and min tail
-   clearance from V_R on, the other extremes) on the state the aircraft is in;
+1. the event detector (:func:`ground_sim.flight.events.detect`, the one that
+   :class:`~ground_sim.flight.events.EventDetector` runs: V_R, nose-wheel and main-gear
+   lift-off, 35 ft, stop, tail strike, runway exit; max pitch and min tail clearance from
+   V_R on, the other extremes) on the state the aircraft is in;
 2. the FBW stick pilot (:class:`ground_sim.flight.harness.FbwStickPilot`: neutral until the
    calibrated airspeed reaches V_R, then :func:`ground_sim.pilots.scripted.fbw_stick`);
 3. the pitch law (:meth:`ground_sim.fcs.control_laws.PitchLaw.step`: pitch-rate command,
@@ -28,9 +29,11 @@ that: the kernel evaluation at the end of a step (the outputs the next tick read
 next step's first RK4 stage whenever the command did not change, and is then reused
 (9 of 10 steps at a 100 Hz law and a 1 ms step).
 
-:func:`law_step` and :func:`fbw_stick` are the compiled law and pilot on their own (the
-law's configuration and state as float arrays, :data:`LAW_CONFIG` and :data:`LAW_STATE`),
-tested step by step against the Python versions.
+The pitch law is :func:`ground_sim.fcs.control_laws.law_step` (its configuration and state
+as float arrays, :data:`~ground_sim.fcs.control_laws.LAW_CONFIG` and
+:data:`~ground_sim.fcs.control_laws.LAW_STATE`), the one law that
+:class:`~ground_sim.fcs.control_laws.PitchLaw` also runs. :func:`fbw_stick` is the compiled
+pilot on its own, tested step by step against the Python version.
 """
 
 import math
@@ -38,31 +41,31 @@ import math
 import numba
 import numpy as np
 
+from ground_sim.fcs.control_laws import C_QMAX
+from ground_sim.fcs.control_laws import LAW_CONFIG
+from ground_sim.fcs.control_laws import law_config_array
+from ground_sim.fcs.control_laws import LAW_OUT
+from ground_sim.fcs.control_laws import law_reset
+from ground_sim.fcs.control_laws import LAW_STATE
+from ground_sim.fcs.control_laws import law_step
 from ground_sim.fcs.control_laws import WOW_THRESHOLD
-from ground_sim.flight.environment import AUTOBRAKE_ARM_KT
-from ground_sim.flight.environment import AUTOBRAKE_FIRE_KT
-from ground_sim.flight.environment import IDLE_LEVER
-from ground_sim.flight.environment import SENSOR_SCALE
-from ground_sim.flight.environment import SURFACE_INDEX
+from ground_sim.flight.environment import E_NOISE
+from ground_sim.flight.environment import E_ON
+from ground_sim.flight.environment import env_array
+from ground_sim.flight.environment import env_command
+from ground_sim.flight.environment import env_measure
+from ground_sim.flight.environment import env_state
+from ground_sim.flight.environment import env_update
+from ground_sim.flight.environment import N_ENV
+from ground_sim.flight.events import detect
+from ground_sim.flight.events import detector_reset
+from ground_sim.flight.events import EVENT_FIELDS
+from ground_sim.flight.events import EVENTS
+from ground_sim.flight.events import EXTREMES
 from ground_sim.flight.events import MOVING_SPEED
 from ground_sim.flight.events import STOP_SPEED
-from ground_sim.flight.scenario import SENSORS
 from ground_sim.model._jit import borrow
 from ground_sim.model._jit import jit
-from ground_sim.model.layout import P_FAIL_L
-from ground_sim.model.layout import P_FAIL_R
-from ground_sim.model.layout import P_GUST_P
-from ground_sim.model.layout import P_GUST_Q
-from ground_sim.model.layout import P_GUST_R
-from ground_sim.model.layout import P_SPOILER
-from ground_sim.model.layout import P_WIND_D
-from ground_sim.model.layout import P_WIND_E
-from ground_sim.model.layout import P_WIND_N
-from ground_sim.model.wind import gust_shape
-from ground_sim.model.wind import log_shear
-from ground_sim.model.wind import low_altitude_scales
-from ground_sim.model.wind import N_STATE as N_TURB_STATE
-from ground_sim.model.wind import turbulence_step
 from ground_sim.pilots.mapping import surface_deflection
 from ground_sim.pilots.scripted import fbw_stick as scripted_fbw_stick
 from ground_sim.pilots.scripted import lateral_demand
@@ -72,136 +75,30 @@ from ground_sim.model.equations_of_motion import model_work
 from ground_sim.model.equations_of_motion import N_OUT
 from ground_sim.model.equations_of_motion import N_XS
 from ground_sim.model.equations_of_motion import rk4_advance
-from ground_sim.state import INPUT_NAMES
 from ground_sim.state import N_U
-from ground_sim.state import N_X
 from ground_sim.state import U
 from ground_sim.state import X
 from ground_sim.state import Y
-from ground_sim.units import DEG
-from ground_sim.units import FT
-from ground_sim.units import KT
 
-#: fields of the law configuration array (PitchLawConfig and TailGeometry), in order
-LAW_CONFIG = ('q_max', 'k_ff', 'k_q', 'k_i', 'elevator_trim', 'elevator_min', 'elevator_max',
-              'sas_enabled', 'protection_enabled', 'margin', 't_anticipation',
-              'protection_off_height', 'wow_debounce', 'dt', 'x_tail', 'z_tail', 'x_main',
-              'z_axle_full_extension', 'tire_radius', 'tire_stiffness')
-#: fields of the law state array
-LAW_STATE = ('integrator', 'mode', 'pending', 'pending_time', 'has_last', 'elevator', 'q_cmd',
-             'q_cmd_pilot', 'theta_limit', 'protection_active', 'saturated')
-#: the law's outputs of a step (the fields of LawOutputs), ``mode`` 0/1/2 (MODES order)
-LAW_OUT = ('elevator', 'q_cmd', 'q_cmd_pilot', 'mode', 'theta_limit', 'protection_active',
-           'integrator', 'saturated')
-#: events of a batch row, in EventDetector's order (each: t [s], x_e [m], v_true [m/s],
-#: v_cal [kt], and the pitch attitude theta [rad] at the event)
-EVENTS = ('v_r', 'nose_wheel_liftoff', 'main_gear_liftoff', 'screen_35ft', 'stop',
-          'tail_strike', 'runway_exit')
-#: running extremes of a batch row (EventDetector.extremes; NaN = None before V_R)
-EXTREMES = ('max_pitch', 'min_tail_clearance', 'max_abs_y_e', 'max_abs_psi', 'max_abs_phi',
-            'max_ground_speed', 'max_h_gear')
 #: end reason codes
 REASONS = ('', 'screen_35ft', 'time limit', 'non-finite state', 'runway excursion', 'stop')
 #: channels recorded every ``record_every`` steps (harness names)
 RECORD = ('t', 'x_e', 'theta', 'q', 'v_cal', 'h_gear', 'tail_clearance', 'delta_e_cmd')
-
-#: the environment of a row (:func:`env_array`): wind, shear, turbulence, the number of
-#: events and the pilot's recognition time [s], the gusts, the noise row, the RTO autobrake
-#: (1: armed by the aircraft), the ground spoilers' deployment time [s] (NaN: no spoilers
-#: data); then :data:`MAX_GUSTS` gusts and :data:`MAX_EVENTS` events
-ENV = ('active', 'wind_mps', 'shear', 'z0_m', 'dir_n', 'dir_e', 'dir_d', 'turbulence',
-       'w20_mps', 'span_m') + tuple(f'tau_{a}{k}' for a in 'uvw' for k in range(3)) \
-    + tuple(f'weight_{a}{k}' for a in 'uvw' for k in range(3)) \
-    + ('events', 'recognition_s', 'gusts', 'noise_row', 'autobrake', 'spoiler_deploy_s')
-MAX_GUSTS = 4
-#: fields of each gust after :data:`ENV`
-GUST = ('start_s', 'length_m', 'amplitude_mps', 'ramp', 'vertical', 'dir_n', 'dir_e', 'dir_d')
-MAX_EVENTS = 8
-#: fields of each event after the gusts: the trigger (index in :data:`TRIGGER_KINDS`), its
-#: value (the scenario's unit: s, kt, kt, ft, deg, m), the source event (trigger ``after``),
-#: the delay [s] (a reject's includes the pilot's reaction delay); the action (index in
-#: :data:`EVENT_ACTIONS`), its target, amount and two more parameters:
-#:
-#: ================= =================== ==================== ============ ==============
-#: action            target              amount               p4           p5
-#: ================= =================== ==================== ============ ==============
-#: engine_cut        1 left, 0 right     thrust lost [-]
-#: actuator_*        ``state.U`` index   rate [rad/s] (slow:  ``state.L``  runaway end
-#:                                       its magnitude)       index        [rad] or NaN
-#: sensor_*          :data:`SENSOR_NAMES` bias [rad, rad/s, m]
-#: brake_failure     ``state.U`` index
-#: reject                                reaction [s]         transition   spoilers (1/0)
-#:                                                            [s]
-#: set_input         ``state.U`` index   value [SI]
-#: ================= =================== ==================== ============ ==============
-EVENT = ('trigger', 'value', 'source', 'delay_s', 'action', 'target', 'amount', 'p4', 'p5')
-TRIGGER_KINDS = ('time_s', 'cas_kt', 'ground_speed_kt', 'height_ft', 'pitch_deg', 'distance_m',
-                 'after')
-T_AFTER = TRIGGER_KINDS.index('after')
-#: the scenario actions the batch engine flies: all of them
-EVENT_ACTIONS = ('engine_cut', 'sensor_bias', 'sensor_freeze', 'actuator_jam',
-                 'actuator_runaway', 'actuator_slow', 'brake_failure', 'reject', 'set_input')
-(A_CUT, A_BIAS, A_FREEZE, A_JAM, A_RUNAWAY, A_SLOW, A_BRAKE, A_REJECT, A_SET) = range(
-    len(EVENT_ACTIONS))
-#: the law inputs a sensor fault acts on (the scenario's names)
-SENSOR_NAMES = SENSORS
-N_ENV = len(ENV) + MAX_GUSTS * len(GUST) + MAX_EVENTS * len(EVENT)
-(E_ON, E_WIND, E_SHEAR, E_Z0, E_DIR, _, _, E_TURB, E_W20, E_SPAN) = range(10)
-E_TAU = 10
-E_WEIGHT = 19
-E_NEV, E_REC, E_NGUST, E_NOISE, E_AUTOBRAKE, E_SPL = range(28, 34)
-E_GUST = len(ENV)
-E_EVENT = E_GUST + MAX_GUSTS * len(GUST)
-(V_TRIG, V_VALUE, V_SRC, V_DELAY, V_ACTION, V_TARGET, V_AMOUNT, V_P4, V_P5) = range(
-    len(EVENT))
-#: the environment's running state: t_last (NaN: none yet), air distance [m], events fired
-#: so far, the noise row, gust starts [m of air distance] (NaN: not yet), turbulence filters
-#: and gusts (model.wind.turbulence_step), the aileron and rudder commands at the start of
-#: the step [rad] (NaN at the first), the RTO autobrake armed and fired, the ground
-#: spoilers' fraction set [-], the indices of the events in firing order
-#: (:data:`MAX_EVENTS` slots, the first ``ES_NFIRED`` used); then per event
-#: :data:`EVENT_STATE`
-ES_TLAST, ES_DIST, ES_NFIRED, ES_NOISE = range(4)
-ES_GUST = 4
-ES_Z = ES_GUST + MAX_GUSTS
-ES_OUT = ES_Z + N_TURB_STATE
-ES_PREV = ES_OUT + 6
-ES_AB_ARMED, ES_AB_FIRED, ES_SPOILER = ES_PREV + 2, ES_PREV + 3, ES_PREV + 4
-ES_ORDER = ES_PREV + 5
-ES_EVENT = ES_ORDER + MAX_EVENTS
-#: an event's state: fired, the time its action is due [s], applied, the sensor value it
-#: holds (sensor_freeze; NaN: none yet), the aileron and rudder held during the pilot's
-#: recognition (engine_cut; NaN: none yet), an actuator fault's surface position and time
-#: when applied [rad, s], and its last command and time (slow; NaN: none yet)
-EVENT_STATE = ('fired', 't_due', 'applied', 'held', 'held_a', 'held_r', 'position', 't0',
-               'cmd', 't_cmd')
-(F_FIRED, F_DUE, F_APPLIED, F_HELD, F_HELD_A, F_HELD_R, F_POS, F_T0, F_CMD,
- F_TCMD) = range(len(EVENT_STATE))
-N_ENV_STATE = ES_EVENT + MAX_EVENTS * len(EVENT_STATE)
 
 #: the lateral pilot of a row (:func:`ground_sim.pilots.scripted.lateral_demand`'s gains,
 #: then the aileron and rudder limits [rad]); ``on`` 0: no wheel and pedals
 LATERAL = ('on', 'k_psi', 'k_r', 'k_i', 'k_y', 'k_vy', 'psi_lim', 'k_phi', 'k_p', 'a_lo',
            'a_hi', 'r_lo', 'r_hi')
 
-_LC = {n: i for i, n in enumerate(LAW_CONFIG)}
-_LS = {n: i for i, n in enumerate(LAW_STATE)}
-(C_QMAX, C_KFF, C_KQ, C_KI, C_TRIM, C_EMIN, C_EMAX, C_SAS, C_PROT, C_MARGIN, C_TANT, C_POFF,
- C_DEB, C_DT, C_XT, C_ZT, C_XM, C_ZA, C_RT, C_KT) = range(len(LAW_CONFIG))
-(S_INT, S_MODE, S_PEND, S_PTIME, S_HAS, S_EL, S_QC, S_QP, S_TL, S_PROT, S_SAT) = range(
-    len(LAW_STATE))
 _Q, _THETA, _X_E, _Y_E, _PSI, _PHI = int(X.Q), int(X.THETA), int(X.X_E), int(X.Y_E), \
     int(X.PSI), int(X.PHI)
-_V_TRUE, _V_CAL, _GS = int(Y.V_TRUE), int(Y.V_CAL), int(Y.GROUND_SPEED)
-_H_CG = int(Y.H_CG)
-_L_NOSE, _L_LEFT, _L_RIGHT = int(Y.LOAD_NOSE), int(Y.LOAD_LEFT), int(Y.LOAD_RIGHT)
+_V_CAL = int(Y.V_CAL)
+_L_LEFT, _L_RIGHT = int(Y.LOAD_LEFT), int(Y.LOAD_RIGHT)
 _S_LEFT, _S_RIGHT = int(Y.STROKE_LEFT), int(Y.STROKE_RIGHT)
 _W_NOSE, _W_LEFT, _W_RIGHT = int(Y.WOW_NOSE), int(Y.WOW_LEFT), int(Y.WOW_RIGHT)
 _H_GEAR, _TAIL = int(Y.H_GEAR), int(Y.TAIL_CLEARANCE)
 _DE, _DA, _DR = int(U.DELTA_E), int(U.DELTA_A), int(U.DELTA_R)
 _BL, _BR, _TL, _TR = int(U.BRAKE_L), int(U.BRAKE_R), int(U.THROTTLE_L), int(U.THROTTLE_R)
-# environment.IDLE_LEVER [-], AUTOBRAKE_ARM_KT, AUTOBRAKE_FIRE_KT [kt]
-_IDLE, _AB_ARM_KT, _AB_FIRE_KT = IDLE_LEVER, AUTOBRAKE_ARM_KT, AUTOBRAKE_FIRE_KT
 _P, _R = int(X.P), int(X.R)
 _WOW = WOW_THRESHOLD
 _STOP, _MOVING = STOP_SPEED, MOVING_SPEED       # [m/s]
@@ -209,7 +106,7 @@ _STOP, _MOVING = STOP_SPEED, MOVING_SPEED       # [m/s]
 _njit = jit
 
 
-# ------------------------------------------------------------------------------ pilot, law
+# ------------------------------------------------------------------------------ pilot
 _lateral_demand = _njit(lateral_demand)
 _surface_deflection = _njit(surface_deflection)
 
@@ -230,435 +127,6 @@ def _lateral(t, xs, u, lat, lst):
 
 #: :func:`ground_sim.pilots.scripted.fbw_stick`, compiled: stick [-1, 1]
 fbw_stick = _njit(scripted_fbw_stick)
-
-
-@_njit
-def law_reset(s):
-    """:meth:`PitchLaw.reset` on the state array ``s`` (:data:`LAW_STATE`)."""
-    s[:] = 0.0
-    s[S_PEND] = -1.0
-
-
-@_njit
-def law_step(c, s, stick, q, theta, wow_nose, wow_main, main_stroke, main_load, h_gear, out):
-    """
-    :meth:`ground_sim.fcs.control_laws.PitchLaw.step`, compiled.
-
-    Parameters
-    ----------
-    c : ndarray
-        :data:`LAW_CONFIG` [SI, rad; flags 0/1; ``dt`` = 1 / rate_hz s].
-    s : ndarray
-        :data:`LAW_STATE`, updated in place.
-    stick : float
-        [-1, 1], aft positive.
-    q, theta : float
-        [rad/s, rad].
-    wow_nose, wow_main : bool
-    main_stroke, main_load, h_gear : float
-        [m, N, m].
-    out : ndarray
-        Gets :data:`LAW_OUT`.
-
-    """
-    if not (math.isfinite(q) and math.isfinite(theta) and math.isfinite(main_stroke)
-            and math.isfinite(h_gear) and math.isfinite(main_load)):
-        if s[S_HAS] == 0.0:
-            trim = min(max(c[C_TRIM], c[C_EMIN]), c[C_EMAX])
-            s[S_HAS] = 1.0
-            s[S_EL] = trim
-            s[S_QC] = 0.0
-            s[S_QP] = 0.0
-            s[S_TL] = math.nan
-            s[S_PROT] = 0.0
-            s[S_SAT] = 0.0
-        _law_out(s, out)
-        return
-    if not math.isfinite(stick):
-        stick = 0.0
-    stick = min(max(stick, -1.0), 1.0)
-    # mode logic with debounce (PitchLaw._update_mode)
-    raw_mode = 0.0 if wow_nose else (1.0 if wow_main else 2.0)
-    if raw_mode == s[S_MODE]:
-        s[S_PEND] = -1.0
-    else:
-        if raw_mode != s[S_PEND]:
-            s[S_PEND] = raw_mode
-            s[S_PTIME] = 0.0
-        s[S_PTIME] += c[C_DT]
-        if s[S_PTIME] >= c[C_DEB] - 1e-12:
-            s[S_MODE] = raw_mode
-            s[S_PEND] = -1.0
-    q_pilot = stick * c[C_QMAX]
-    defl = max(main_load, 0.0) / c[C_KT]
-    z_contact = c[C_ZA] - main_stroke + c[C_RT] - defl
-    theta_limit = math.atan2(z_contact - c[C_ZT] + max(h_gear, 0.0), c[C_XM] - c[C_XT]) \
-        - c[C_MARGIN]
-    q_cmd = q_pilot
-    protect = False
-    if c[C_PROT] != 0.0 and h_gear < c[C_POFF]:
-        q_allowed = (theta_limit - theta) / c[C_TANT]
-        if q_cmd > q_allowed:
-            q_cmd = q_allowed
-            protect = True
-    sas = c[C_SAS] != 0.0
-    err = q_cmd - q if sas else 0.0
-    raw = -(c[C_KFF] * q_cmd + c[C_KQ] * err + c[C_KI] * s[S_INT]) + c[C_TRIM]
-    if not sas:
-        raw = -(c[C_KFF] + c[C_KQ]) * q_cmd + c[C_TRIM]
-    elevator = min(max(raw, c[C_EMIN]), c[C_EMAX])
-    saturated = elevator != raw
-    integrate = sas and s[S_MODE] != 0.0
-    if integrate and not (saturated and (raw - elevator) * (-err) > 0.0):
-        s[S_INT] += err * c[C_DT]
-    if s[S_MODE] == 0.0:
-        s[S_INT] = 0.0
-    s[S_HAS] = 1.0
-    s[S_EL] = elevator
-    s[S_QC] = q_cmd
-    s[S_QP] = q_pilot
-    s[S_TL] = theta_limit
-    s[S_PROT] = 1.0 if protect else 0.0
-    s[S_SAT] = 1.0 if saturated else 0.0
-    _law_out(s, out)
-
-
-@_njit
-def _law_out(s, out):
-    out[0] = s[S_EL]
-    out[1] = s[S_QC]
-    out[2] = s[S_QP]
-    out[3] = s[S_MODE]
-    out[4] = s[S_TL]
-    out[5] = s[S_PROT]
-    out[6] = s[S_INT]
-    out[7] = s[S_SAT]
-
-
-def law_config_array(config, geometry):
-    """:data:`LAW_CONFIG` array of a PitchLawConfig and a TailGeometry."""
-    values = {f: float(getattr(config, f)) for f in LAW_CONFIG[:13]}
-    values['dt'] = 1.0 / config.rate_hz
-    for f in LAW_CONFIG[14:]:
-        values[f] = float(getattr(geometry, f))
-    return np.array([values[f] for f in LAW_CONFIG])
-
-
-# ------------------------------------------------------------------------------ detector
-@_njit
-def _mark(ev, k, t, xs, y):
-    ev[k, 0] = t
-    ev[k, 1] = xs[_X_E]
-    ev[k, 2] = y[_V_TRUE]
-    ev[k, 3] = y[_V_CAL] / KT
-    ev[k, 4] = xs[_THETA]
-
-
-@_njit
-def _detect(t, xs, y, v_r, half_width, screen, ev, ex, flags):
-    """EventDetector.update (runway length None); flags: [after_vr, armed]."""
-    if flags[0] == 0.0 and y[_V_CAL] >= v_r:
-        flags[0] = 1.0
-        _mark(ev, 0, t, xs, y)
-    if flags[0] != 0.0:
-        if math.isnan(ev[2, 0]):
-            if math.isnan(ev[1, 0]) and y[_L_NOSE] <= 0.0:
-                _mark(ev, 1, t, xs, y)
-            if not math.isnan(ev[1, 0]) and y[_L_LEFT] <= 0.0 and y[_L_RIGHT] <= 0.0:
-                _mark(ev, 2, t, xs, y)
-        if math.isnan(ev[3, 0]) and not math.isnan(ev[2, 0]) and y[_H_GEAR] >= screen:
-            _mark(ev, 3, t, xs, y)
-        theta = xs[_THETA]
-        if math.isnan(ex[0]) or theta > ex[0]:
-            ex[0] = theta
-        tail = y[_TAIL]
-        if math.isnan(ex[1]) or tail < ex[1]:
-            ex[1] = tail
-    gs = y[_GS]
-    loaded = y[_L_NOSE] > 0.0 or y[_L_LEFT] > 0.0 or y[_L_RIGHT] > 0.0
-    if gs >= _MOVING:
-        flags[1] = 1.0
-    elif flags[1] != 0.0 and gs < _STOP and math.isnan(ev[4, 0]) and loaded:
-        _mark(ev, 4, t, xs, y)
-    if math.isnan(ev[5, 0]) and y[_TAIL] <= 0.0:
-        _mark(ev, 5, t, xs, y)
-    ye = abs(xs[_Y_E])
-    if math.isnan(ev[6, 0]) and loaded and ye > half_width:
-        _mark(ev, 6, t, xs, y)
-    if ye > ex[2]:
-        ex[2] = ye
-    v = abs(xs[_PSI])
-    if v > ex[3]:
-        ex[3] = v
-    v = abs(xs[_PHI])
-    if v > ex[4]:
-        ex[4] = v
-    if gs > ex[5]:
-        ex[5] = gs
-    if y[_H_GEAR] > ex[6]:
-        ex[6] = y[_H_GEAR]
-
-
-# ------------------------------------------------------------------------------ environment
-_log_shear = _njit(log_shear)
-_low_altitude_scales = _njit(low_altitude_scales)
-
-
-_gust_shape = _njit(gust_shape)
-
-
-@_njit
-def _env_update(t, xs, y, P, ep, es, xi):
-    """
-    :meth:`ground_sim.flight.environment.Environment.update`, compiled: the events
-    (:func:`_env_events`), the mean wind with its shear, Dryden/von Karman turbulence
-    (``xi``: this row's noise, 4 per update) and the discrete gusts, written into ``P`` like
-    :meth:`Simulator.set_air`. Returns True when ``P`` changed (the air or a failure): the
-    next RK4 step then evaluates its first stage again.
-
-    """
-    if math.isnan(es[ES_TLAST]):
-        dt = 0.0
-    else:
-        dt = t - es[ES_TLAST]
-    es[ES_TLAST] = t
-    cut = _env_events(t, xs, y, P, ep, es)
-    # the air (Environment._air)
-    h = max(y[_H_CG], 0.0)
-    speed = ep[E_WIND]
-    if ep[E_SHEAR] != 0.0:
-        speed = _log_shear(h, speed, ep[E_Z0])
-    wn = ep[E_DIR] * speed
-    we = ep[E_DIR + 1] * speed
-    wd = ep[E_DIR + 2] * speed
-    psi = xs[_PSI]
-    cps = math.cos(psi)
-    sps = math.sin(psi)
-    ds = max(y[_V_TRUE], 0.0) * dt
-    es[ES_DIST] += ds
-    gp = 0.0
-    gq = 0.0
-    gr = 0.0
-    if ep[E_TURB] != 0.0:
-        su, sv, sw, lu, lv, lw = _low_altitude_scales(h, ep[E_W20])
-        row = int(es[ES_NOISE])
-        es[ES_NOISE] += 1.0
-        g = es[ES_OUT:ES_OUT + 6]
-        turbulence_step(es[ES_Z:ES_Z + N_TURB_STATE], g,
-                        ep[E_TAU:E_TAU + 9].reshape((3, 3)),
-                        ep[E_WEIGHT:E_WEIGHT + 9].reshape((3, 3)), ds, su, sv, sw, lu, lv, lw,
-                        ep[E_SPAN], xi[row])
-        wn = wn + (g[0] * cps - g[1] * sps)
-        we = we + (g[0] * sps + g[1] * cps)
-        wd = wd + g[2]
-        gp = g[3]
-        gq = g[4]
-        gr = g[5]
-    for i in range(int(ep[E_NGUST])):
-        o = E_GUST + i * len(GUST)
-        if math.isnan(es[ES_GUST + i]) and t >= ep[o]:
-            es[ES_GUST + i] = es[ES_DIST]
-        if math.isnan(es[ES_GUST + i]):
-            continue
-        v = _gust_shape(es[ES_DIST] - es[ES_GUST + i], ep[o + 2], ep[o + 1], ep[o + 3] != 0.0)
-        if ep[o + 4] != 0.0:
-            wn = wn + 0.0
-            we = we + 0.0
-            wd = wd + v
-        else:
-            wn = wn + v * ep[o + 5]
-            we = we + v * ep[o + 6]
-            wd = wd + v * ep[o + 7]
-    changed = (cut or P[P_WIND_N] != wn or P[P_WIND_E] != we or P[P_WIND_D] != wd
-               or P[P_GUST_P] != gp or P[P_GUST_Q] != gq or P[P_GUST_R] != gr)
-    P[P_WIND_N] = wn
-    P[P_WIND_E] = we
-    P[P_WIND_D] = wd
-    P[P_GUST_P] = gp
-    P[P_GUST_Q] = gq
-    P[P_GUST_R] = gr
-    return changed
-
-
-@_njit
-def _trigger_value(kind, t, xs, y):
-    """Environment._value: the quantity of a trigger kind (scenario units: s, kt, ft, deg, m)."""
-    if kind == 0:
-        return t
-    if kind == 1:
-        return y[_V_CAL] / KT
-    if kind == 2:
-        return y[_GS] / KT
-    if kind == 3:
-        return y[_H_GEAR] / FT
-    if kind == 4:
-        return xs[_THETA] / DEG
-    return xs[_X_E]
-
-
-@_njit
-def _env_events(t, xs, y, P, ep, es):
-    """
-    Environment._triggers then _apply: fire the events whose trigger is met (in the file's
-    order, each once) and apply the actions due (in firing order). Returns True when an
-    engine cut changed ``P``.
-
-    """
-    n_ev = int(ep[E_NEV])
-    for k in range(n_ev):
-        v = E_EVENT + k * len(EVENT)
-        f = ES_EVENT + k * len(EVENT_STATE)
-        if es[f + F_FIRED] != 0.0:
-            continue
-        kind = int(ep[v + V_TRIG])
-        if kind == T_AFTER:     # the source's action is due
-            g = ES_EVENT + int(ep[v + V_SRC]) * len(EVENT_STATE)
-            met = es[g + F_FIRED] != 0.0 and t >= es[g + F_DUE]
-        else:
-            met = _trigger_value(kind, t, xs, y) >= ep[v + V_VALUE]
-        if met:
-            es[f + F_FIRED] = 1.0
-            es[f + F_DUE] = t + ep[v + V_DELAY]
-            es[ES_ORDER + int(es[ES_NFIRED])] = k
-            es[ES_NFIRED] += 1.0
-    cut = False
-    for r in range(int(es[ES_NFIRED])):
-        k = int(es[ES_ORDER + r])
-        f = ES_EVENT + k * len(EVENT_STATE)
-        if es[f + F_APPLIED] != 0.0 or t < es[f + F_DUE]:
-            continue
-        es[f + F_APPLIED] = 1.0
-        v = E_EVENT + k * len(EVENT)
-        a = int(ep[v + V_ACTION])
-        if a == A_CUT:
-            cut = True
-            if ep[v + V_TARGET] != 0.0:
-                P[P_FAIL_L] = ep[v + V_AMOUNT]
-            else:
-                P[P_FAIL_R] = ep[v + V_AMOUNT]
-        elif a == A_JAM or a == A_RUNAWAY or a == A_SLOW:
-            es[f + F_POS] = xs[N_X + int(ep[v + V_P4])]
-            es[f + F_T0] = t
-    return cut
-
-
-@_njit
-def _spoilers(elapsed, P, ep, es):
-    """Environment._deploy_spoilers: a linear deployment ``elapsed`` [s] after the levers."""
-    deploy = ep[E_SPL]
-    if math.isnan(deploy):      # no spoilers data
-        return False
-    frac = 1.0 if deploy <= 0.0 else min(max(elapsed / deploy, 0.0), 1.0)
-    if frac != es[ES_SPOILER]:
-        es[ES_SPOILER] = frac
-        P[P_SPOILER] = frac
-        return True
-    return False
-
-
-@_njit
-def _env_command(t, ur, u, y, P, ep, es):
-    """
-    Environment.command: ``u`` = the pilot's and the law's command ``ur`` after the actions
-    applied (in firing order): actuator jam, runaway and slow; the wheel and pedals held
-    during the pilot's recognition time after an engine cut (the command of the step before,
-    ``es[ES_PREV:]``; at the first step this one); a reject (levers to idle, elevator
-    neutral, spoilers, then full braking); set inputs; then the RTO autobrake and failed
-    brakes. Returns True when ``P`` changed (the spoilers).
-
-    """
-    for j in range(N_U):
-        u[j] = ur[j]
-    changed = False
-    for r in range(int(es[ES_NFIRED])):
-        k = int(es[ES_ORDER + r])
-        f = ES_EVENT + k * len(EVENT_STATE)
-        if es[f + F_APPLIED] == 0.0:
-            continue
-        v = E_EVENT + k * len(EVENT)
-        a = int(ep[v + V_ACTION])
-        iu = int(ep[v + V_TARGET])
-        if a == A_JAM:
-            u[iu] = es[f + F_POS]
-        elif a == A_RUNAWAY:
-            pos = es[f + F_POS] + ep[v + V_AMOUNT] * (t - es[f + F_T0])
-            end = ep[v + V_P5]
-            if not math.isnan(end):
-                pos = min(pos, end) if ep[v + V_AMOUNT] > 0.0 else max(pos, end)
-            u[iu] = pos
-        elif a == A_SLOW:
-            prev = es[f + F_POS] if math.isnan(es[f + F_CMD]) else es[f + F_CMD]
-            dt = t - (es[f + F_T0] if math.isnan(es[f + F_TCMD]) else es[f + F_TCMD])
-            step = ep[v + V_AMOUNT] * dt
-            u[iu] = min(max(u[iu], prev - step), prev + step)
-            es[f + F_CMD] = u[iu]
-            es[f + F_TCMD] = t
-        elif a == A_CUT:
-            if t < es[f + F_DUE] + ep[E_REC]:
-                if math.isnan(es[f + F_HELD_A]):
-                    first = math.isnan(es[ES_PREV])     # no step before: this command
-                    es[f + F_HELD_A] = u[_DA] if first else es[ES_PREV]
-                    es[f + F_HELD_R] = u[_DR] if first else es[ES_PREV + 1]
-                u[_DR] = es[f + F_HELD_R]
-                u[_DA] = es[f + F_HELD_A]
-        elif a == A_REJECT:
-            reaction = ep[v + V_AMOUNT]
-            if t >= es[f + F_DUE] + reaction:
-                u[_TL] = 0.0
-                u[_TR] = 0.0
-                u[_DE] = 0.0
-                if ep[v + V_P5] != 0.0 and _spoilers(t - es[f + F_DUE] - reaction, P, ep,
-                                                     es):
-                    changed = True
-            if t >= es[f + F_DUE] + reaction + ep[v + V_P4]:
-                u[_BL] = 1.0
-                u[_BR] = 1.0
-        elif a == A_SET:
-            u[iu] = ep[v + V_AMOUNT]
-    if ep[E_AUTOBRAKE] != 0.0:      # Environment._rto_autobrake
-        wheel_kt = y[_GS] / KT
-        on_ground = y[_W_LEFT] > 0.0 or y[_W_RIGHT] > 0.0
-        if on_ground and wheel_kt < _AB_ARM_KT:
-            es[ES_AB_ARMED] = 1.0
-        if (es[ES_AB_ARMED] != 0.0 and es[ES_AB_FIRED] == 0.0 and on_ground
-                and wheel_kt > _AB_FIRE_KT and u[_TL] <= _IDLE and u[_TR] <= _IDLE):
-            es[ES_AB_FIRED] = 1.0
-        if es[ES_AB_FIRED] != 0.0:
-            u[_BL] = 1.0
-            u[_BR] = 1.0
-    for r in range(int(es[ES_NFIRED])):     # a failed brake gives nothing, whoever asks
-        k = int(es[ES_ORDER + r])
-        v = E_EVENT + k * len(EVENT)
-        if es[ES_EVENT + k * len(EVENT_STATE) + F_APPLIED] != 0.0 and \
-                ep[v + V_ACTION] == A_BRAKE:
-            u[int(ep[v + V_TARGET])] = 0.0
-    return changed
-
-
-@_njit
-def _measure(xs, y, ep, es, out):
-    """
-    Environment.measurements: the law's theta [rad], q [rad/s] and h_gear [m] into ``out``
-    after the sensor faults applied (in firing order; a freeze holds the value it reads first).
-
-    """
-    out[0] = xs[_THETA]
-    out[1] = xs[_Q]
-    out[2] = y[_H_GEAR]
-    for r in range(int(es[ES_NFIRED])):
-        k = int(es[ES_ORDER + r])
-        f = ES_EVENT + k * len(EVENT_STATE)
-        if es[f + F_APPLIED] == 0.0:
-            continue
-        v = E_EVENT + k * len(EVENT)
-        action = ep[v + V_ACTION]
-        j = int(ep[v + V_TARGET])
-        if action == A_BIAS:
-            out[j] += ep[v + V_AMOUNT]
-        elif action == A_FREEZE:
-            if math.isnan(es[f + F_HELD]):
-                es[f + F_HELD] = out[j]
-            out[j] = es[f + F_HELD]
 
 
 # ------------------------------------------------------------------------------ the loop
@@ -770,13 +238,13 @@ def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dc
         law_reset(ls)
         for k in range(1, K):
             law_reset(st_a[i + k, ST_LS:ST_LS + n_ls])
-        flags[:] = 0.0
+        detector_reset(ev, ex, flags)
         lst[:] = 0.0
         lst[0] = math.nan
         for j in range(N_U):
             ur[j] = u[j]
         if env:     # Environment.reset(sim): its first update, at the rest state
-            _env_update(0.0, xs, y, P, ep, es, xi)
+            env_update(0.0, xs, y, P, ep, es, xi)
         rotating = False
         k1_valid = False
         protection = False
@@ -789,10 +257,7 @@ def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dc
     while True:
         t = 0.0 + n * dt
         if not skip:
-            # the command of the step before (Environment._last_cmd; none at the first)
-            es[ES_PREV] = u[_DA] if n > 0 else math.nan
-            es[ES_PREV + 1] = u[_DR] if n > 0 else math.nan
-            _detect(t, xs, y, v_r, half_width, screen, ev, ex, flags)
+            detect(t, xs, y, v_r, half_width, math.nan, _STOP, _MOVING, screen, ev, ex, flags)
             # the FBW stick pilot (FbwStickPilot.act)
             if math.isnan(sc[6]) and y[_V_CAL] >= v_r:
                 sc[6] = t
@@ -808,7 +273,7 @@ def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dc
                 wow_m = y[_W_LEFT] > _WOW or y[_W_RIGHT] > _WOW
                 stroke = 0.5 * (y[_S_LEFT] + y[_S_RIGHT])
                 if env:
-                    _measure(xs, y, ep, es, meas)
+                    env_measure(xs, y, ep, es, meas)
                 else:
                     meas[0] = xs[_THETA]
                     meas[1] = xs[_Q]
@@ -844,9 +309,9 @@ def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dc
                     protection = True
         skip = False
         if env:
-            if _env_update(t, xs, y, P, ep, es, xi):
+            if env_update(t, xs, y, P, ep, es, xi):
                 k1_valid = False
-            if _env_command(t, ur, u, y, P, ep, es):
+            if env_command(t, ur, u, y, P, ep, es):
                 k1_valid = False
         else:
             for j in range(N_U):
@@ -894,7 +359,8 @@ def _run(i, K, resume, xs_a, y_a, wr_a, u_a, P_a, G_a, khb_a, kval_a, atab_a, dc
             reason = 4
             break
     if reason == 3 or reason == 4:  # terminated: the harness detects and records the end too
-        _detect(0.0 + n * dt, xs, y, v_r, half_width, screen, ev, ex, flags)
+        detect(0.0 + n * dt, xs, y, v_r, half_width, math.nan, _STOP, _MOVING, screen, ev, ex,
+               flags)
         if record_every > 0 and n_rec < rec.shape[0]:
             _record(rec[n_rec], 0.0 + n * dt, xs, y, u)
             n_rec += 1
@@ -976,113 +442,6 @@ class BatchResult:
 
 
 _BUILD_CACHE = {}
-
-
-def environment_problems(scenario):
-    """
-    What of a scenario's environment the batch engine cannot fly: ``(key path, why)`` pairs.
-
-    The batch engine flies the wind (mean, shear, turbulence, up to :data:`MAX_GUSTS`
-    discrete gusts), the runway condition, the airport and up to :data:`MAX_EVENTS` events
-    of every action (:data:`EVENT_ACTIONS`: engine cuts with the pilot's recognition time,
-    actuator jams, runaways and slow actuators, sensor biases and freezes of the law's
-    inputs, brake failures, rejects with the RTO autobrake and spoilers, set inputs) on every
-    trigger (a quantity, a delay, ``after`` another event). The pilot is the FBW stick pilot
-    of :func:`ground_sim.flight.harness.run_takeoff`, not the scenario's profile (a campaign
-    on a direct-law profile needs ``engine: harness``).
-
-    """
-    w = scenario.wind
-    if len(w.gusts) > MAX_GUSTS:
-        yield 'scenario.wind.gusts', f'the batch engine flies at most {MAX_GUSTS} gusts'
-    if len(scenario.events) > MAX_EVENTS:
-        yield 'scenario.events', f'the batch engine flies at most {MAX_EVENTS} events'
-    for i, ev in enumerate(scenario.events):
-        if ev.action.kind not in EVENT_ACTIONS:
-            yield f'scenario.events[{i}].action.kind', (
-                f'{ev.action.kind!r}: the batch engine flies {", ".join(EVENT_ACTIONS)}')
-
-
-def env_array(scenario, span):
-    """
-    A scenario's environment for the batch engine: (:data:`ENV` array, turbulence or None).
-
-    The numbers are those of :class:`ground_sim.flight.environment.Environment` (its air
-    directions, W20 and filters). ``span`` [m] the wing span (gust rates).
-
-    Raises
-    ------
-    ValueError
-        The scenario has what :func:`environment_problems` lists.
-
-    """
-    from ground_sim.flight.environment import Environment
-    problems = list(environment_problems(scenario))
-    if problems:
-        raise ValueError('; '.join(f'{k}: {m}' for k, m in problems))
-    env = Environment(scenario, span)
-    w = scenario.wind
-    ep = np.zeros(N_ENV)
-    ep[E_ON] = 1.0
-    ep[E_WIND] = w.speed_kt * KT
-    ep[E_SHEAR] = 1.0 if w.shear else 0.0
-    ep[E_Z0] = w.z0_ft * FT
-    ep[E_DIR:E_DIR + 3] = env.wind_direction
-    turb = env.turbulence_model
-    if turb is not None:
-        ep[E_TURB] = 1.0
-        ep[E_W20] = turb.w20
-        ep[E_SPAN] = turb.span
-        ep[E_TAU:E_TAU + 9] = turb.taus.ravel()
-        ep[E_WEIGHT:E_WEIGHT + 9] = turb.weights.ravel()
-    names = [ev.name for ev in scenario.events]
-    ep[E_NEV] = len(scenario.events)
-    ep[E_REC] = scenario.pilot.recognition_s
-    for k, ev in enumerate(scenario.events):
-        tr, a = ev.trigger, ev.action
-        v = E_EVENT + k * len(EVENT)
-        ep[v + V_TRIG] = TRIGGER_KINDS.index(tr.kind)
-        ep[v + V_VALUE] = tr.value
-        ep[v + V_SRC] = names.index(tr.event) if tr.kind == 'after' else -1.0
-        # Environment._triggers: a reject waits for the pilot's reaction delay too
-        ep[v + V_DELAY] = tr.delay_s + (scenario.pilot.reaction_delay_s if a.kind == 'reject'
-                                        else 0.0)
-        ep[v + V_ACTION] = EVENT_ACTIONS.index(a.kind)
-        ep[v + V_P5] = math.nan
-        if a.kind == 'engine_cut':
-            ep[v + V_TARGET] = 1.0 if a.engine == 'left' else 0.0
-            ep[v + V_AMOUNT] = a.thrust_loss
-        elif a.kind in ('sensor_bias', 'sensor_freeze'):
-            j = SENSOR_NAMES.index(a.sensor)
-            ep[v + V_TARGET] = j
-            ep[v + V_AMOUNT] = (a.bias * SENSOR_SCALE[a.sensor] if a.kind == 'sensor_bias'
-                                else 0.0)
-        elif a.kind.startswith('actuator_'):
-            iu, il = SURFACE_INDEX[a.surface]
-            ep[v + V_TARGET], ep[v + V_P4] = int(iu), int(il)
-            # the rate as Environment.command multiplies it: rate_deg_s * DEG (slow: |rate|)
-            ep[v + V_AMOUNT] = (abs(a.rate_deg_s) if a.kind == 'actuator_slow'
-                                else a.rate_deg_s) * DEG
-            if a.kind == 'actuator_runaway' and a.value_deg is not None:
-                ep[v + V_P5] = a.value_deg * DEG
-        elif a.kind == 'brake_failure':
-            ep[v + V_TARGET] = int(U.BRAKE_L if a.side == 'left' else U.BRAKE_R)
-        elif a.kind == 'reject':
-            ep[v + V_AMOUNT], ep[v + V_P4] = a.reaction_s, a.transition_s
-            ep[v + V_P5] = 1.0 if a.spoilers else 0.0
-        else:       # set_input
-            ep[v + V_TARGET] = INPUT_NAMES.index(a.input)
-            ep[v + V_AMOUNT] = a.value
-    ep[E_AUTOBRAKE] = 1.0 if scenario.aircraft.autobrake_rto else 0.0
-    ep[E_SPL] = math.nan        # set by fly_batch from the aircraft (spoilers data)
-    ep[E_NGUST] = len(w.gusts)
-    for i, (g, d) in enumerate(zip(w.gusts, env.gust_directions)):
-        o = E_GUST + i * len(GUST)
-        ep[o:o + 5] = (g.start_s, g.length_m, g.amplitude_kt * KT,
-                       1.0 if g.shape == 'ramp' else 0.0, 1.0 if d is None else 0.0)
-        if d is not None:
-            ep[o + 5:o + 8] = d
-    return ep, turb
 
 
 def _start(aircraft, dt, options=None):
@@ -1207,10 +566,9 @@ def fly_batch(aircraft, rotation_rate, target_pitch, law_config, vr=None, full_a
         raise ValueError(f'fly_batch: one law rate for the batch, got {sorted(rates_hz)} Hz')
     from ground_sim.flight.harness import steps_per
     law_steps = steps_per(1.0 / rates_hz.pop(), dt, 'pitch law')
-    ev = np.full((n, len(EVENTS), 5), math.nan)
-    ex = np.full((n, len(EXTREMES)), math.nan)
-    ex[:, 2:6] = 0.0
-    ex[:, 6] = -math.inf
+    # each flight's detector arrays: reset by the row that flies it, copied to its variants
+    ev = np.empty((n, len(EVENTS), len(EVENT_FIELDS)))
+    ex = np.empty((n, len(EXTREMES)))
     status = np.zeros((n, 4))
     rows = int(t_max / dt) // record_every + 2 if record_every > 0 else 1
     rec = np.full((n, rows, len(RECORD)), math.nan)
@@ -1221,20 +579,11 @@ def fly_batch(aircraft, rotation_rate, target_pitch, law_config, vr=None, full_a
             lat[i] = (1.0,) + lateral_gains(g) + tuple(act.aileron_limits) \
                 + tuple(act.rudder_limits)
     ep = np.zeros((n, N_ENV))
-    es = np.zeros((n, N_ENV_STATE))
-    es[:, ES_TLAST] = math.nan
-    es[:, ES_GUST:ES_GUST + MAX_GUSTS] = math.nan
-    for k in range(MAX_EVENTS):
-        f = ES_EVENT + k * len(EVENT_STATE)
-        es[:, f + F_HELD:f + F_HELD_R + 1] = math.nan
-        es[:, f + F_CMD:f + F_TCMD + 1] = math.nan
+    es = env_state(n)
     turbs = [None] * n
     for i, sc in enumerate(scs):
         if sc is not None:
-            ep[i], turbs[i] = env_array(sc, acs[i].geometry.b)
-            spl = acs[i].spoilers
-            if spl is not None:
-                ep[i, E_SPL] = spl.deploy_time
+            ep[i], turbs[i] = env_array(sc, acs[i].geometry.b, acs[i].spoilers)
             pack_runway(args[0][i], *runway_setting(sc))
     # the turbulence noise of each seed, drawn as its Turbulence draws it (4 per update;
     # the numbers depend on the seed only, so the rows of one seed share them)

@@ -440,8 +440,8 @@ def load_campaign(path, runs=None):
 
 def batch_problems(camp, base):
     """Why the batch engine cannot fly this campaign: ``(key path, message)`` pairs."""
-    from ground_sim.campaign.batch import environment_problems
-    from ground_sim.campaign.batch import MAX_EVENTS
+    from ground_sim.flight.environment import environment_problems
+    from ground_sim.flight.environment import MAX_EVENTS
     from ground_sim.pilots.profile import load_profile
     for key, why in environment_problems(base):
         yield 'campaign.scenario', f'{key}: {why}'

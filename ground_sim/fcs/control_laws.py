@@ -1,9 +1,17 @@
 """
 On-ground pitch control laws: pitch-rate command with SAS and tail-strike protection.
 
-Pure Python, discrete time at the control rate. Conventions: stick in [-1, 1], aft (pull)
-positive; elevator positive trailing edge down (nose down), so a nose-up demand gives a
-negative elevator.
+Discrete time at the control rate. Conventions: stick in [-1, 1], aft (pull) positive;
+elevator positive trailing edge down (nose down), so a nose-up demand gives a negative
+elevator.
+
+The law exists once, compiled: :func:`law_step` (and :func:`law_reset`) over float arrays,
+the configuration :data:`LAW_CONFIG` (:func:`law_config_array` of a :class:`PitchLawConfig`
+and a :class:`TailGeometry`) and the state :data:`LAW_STATE`, writing :data:`LAW_OUT`. The
+batch engine (:mod:`ground_sim.campaign.batch`) calls it from its compiled loop;
+:class:`PitchLaw` is its Python face (configuration, :class:`LawInputs` in,
+:class:`LawOutputs` out, the integrator and mode by name) for the FBW loop, the FBW node
+and the offline harness.
 
 Structure (one law from brake release to the first seconds of flight):
 
@@ -27,6 +35,9 @@ from dataclasses import dataclass
 from dataclasses import replace
 import math
 
+import numpy as np
+
+from ground_sim.model._jit import jit
 from ground_sim.schema import build
 from ground_sim.schema import load_yaml
 from ground_sim.schema import SchemaError
@@ -164,18 +175,41 @@ class TailGeometry:
 
     def tire_deflection(self, load):
         """Main-gear tire deflection [m] under normal ``load`` [N] per gear."""
-        return max(load, 0.0) / self.tire_stiffness
+        return _tire_deflection(float(load), float(self.tire_stiffness))
 
     def strike_attitude(self, stroke, tire_deflection=0.0, wheel_height=0.0):
         """
         Pitch attitude [rad] at which the tail touches the runway.
 
         Rotating about the main-gear contact at ``stroke`` [m] and tire deflection [m], with
-        the wheels ``wheel_height`` [m] above the runway (0 on the ground).
+        the wheels ``wheel_height`` [m] above the runway (0 on the ground). The law's own
+        computation (:func:`law_step`), so a limit computed here equals the law's bit for bit.
 
         """
-        z_contact = self.z_axle_full_extension - stroke + self.tire_radius - tire_deflection
-        return math.atan2(z_contact - self.z_tail + wheel_height, self.x_main - self.x_tail)
+        return _strike_attitude(float(self.x_tail), float(self.z_tail), float(self.x_main),
+                                float(self.z_axle_full_extension), float(self.tire_radius),
+                                float(stroke), float(tire_deflection), float(wheel_height))
+
+
+@jit
+def _tire_deflection(load, stiffness):
+    """Tire deflection [m] under normal ``load`` [N] (none when negative), ``stiffness`` [N/m]."""
+    return max(load, 0.0) / stiffness
+
+
+@jit
+def _strike_attitude(x_tail, z_tail, x_main, z_axle_full_extension, tire_radius, stroke,
+                     tire_deflection, wheel_height):
+    """
+    Pitch attitude [rad] at which the tail point touches the runway.
+
+    Body-FRD tail point ``x_tail``, ``z_tail`` [m], main-gear contact ``x_main`` [m], axle at
+    full extension ``z_axle_full_extension`` [m] less ``stroke`` [m], tire radius less its
+    deflection [m]; the wheels ``wheel_height`` [m] above the runway.
+
+    """
+    z_contact = z_axle_full_extension - stroke + tire_radius - tire_deflection
+    return math.atan2(z_contact - z_tail + wheel_height, x_main - x_tail)
 
 
 @dataclass
@@ -247,9 +281,158 @@ class LawOutputs:
     saturated: bool
 
 
+# ------------------------------------------------------------------------------ the law
+#: fields of the law configuration array (PitchLawConfig and TailGeometry), in order [SI,
+#: rad; flags 0/1; ``dt`` = 1 / rate_hz s]
+LAW_CONFIG = ('q_max', 'k_ff', 'k_q', 'k_i', 'elevator_trim', 'elevator_min', 'elevator_max',
+              'sas_enabled', 'protection_enabled', 'margin', 't_anticipation',
+              'protection_off_height', 'wow_debounce', 'dt', 'x_tail', 'z_tail', 'x_main',
+              'z_axle_full_extension', 'tire_radius', 'tire_stiffness')
+#: fields of the law state array: the integrator [rad], the mode and the pending mode
+#: (indices of MODES; pending -1: none) with the time it has persisted [s], whether there is
+#: a last output (0/1), then the last output (elevator [rad], q_cmd, q_cmd_pilot [rad/s],
+#: theta_limit [rad], protection_active and saturated 0/1), held on bad inputs
+LAW_STATE = ('integrator', 'mode', 'pending', 'pending_time', 'has_last', 'elevator', 'q_cmd',
+             'q_cmd_pilot', 'theta_limit', 'protection_active', 'saturated')
+#: the law's outputs of a step (the fields of LawOutputs), ``mode`` 0/1/2 (MODES order),
+#: flags 0/1
+LAW_OUT = ('elevator', 'q_cmd', 'q_cmd_pilot', 'mode', 'theta_limit', 'protection_active',
+           'integrator', 'saturated')
+
+(C_QMAX, C_KFF, C_KQ, C_KI, C_TRIM, C_EMIN, C_EMAX, C_SAS, C_PROT, C_MARGIN, C_TANT, C_POFF,
+ C_DEB, C_DT, C_XT, C_ZT, C_XM, C_ZA, C_RT, C_KT) = range(len(LAW_CONFIG))
+(S_INT, S_MODE, S_PEND, S_PTIME, S_HAS, S_EL, S_QC, S_QP, S_TL, S_PROT, S_SAT) = range(
+    len(LAW_STATE))
+
+
+@jit
+def law_reset(s):
+    """Clear the integrator and the mode logic (start on the ground) of the state ``s``."""
+    s[:] = 0.0
+    s[S_PEND] = -1.0
+
+
+@jit
+def law_step(c, s, stick, q, theta, wow_nose, wow_main, main_stroke, main_load, h_gear, out):
+    """
+    Advance the pitch law one control period.
+
+    A non-finite stick counts as neutral. A non-finite measurement (q, theta, stroke, load,
+    height) holds the last output (the trim elevator, q demands 0 and theta_limit NaN before
+    any) and leaves the integrator and mode untouched: the law never computes from bad data
+    and its elevator is never NaN.
+
+    Parameters
+    ----------
+    c : ndarray
+        :data:`LAW_CONFIG` [SI, rad; flags 0/1; ``dt`` = 1 / rate_hz s].
+    s : ndarray
+        :data:`LAW_STATE`, updated in place.
+    stick : float
+        Pitch stick [-1, 1], aft positive.
+    q, theta : float
+        Pitch rate [rad/s] and attitude [rad].
+    wow_nose, wow_main : bool
+        Weight on the nose wheel, on either main gear.
+    main_stroke, main_load, h_gear : float
+        Mean main-gear stroke [m] and normal load [N], wheel height above the runway [m].
+    out : ndarray
+        Gets :data:`LAW_OUT`.
+
+    """
+    if not (math.isfinite(q) and math.isfinite(theta) and math.isfinite(main_stroke)
+            and math.isfinite(h_gear) and math.isfinite(main_load)):
+        if s[S_HAS] == 0.0:
+            trim = min(max(c[C_TRIM], c[C_EMIN]), c[C_EMAX])
+            s[S_HAS] = 1.0
+            s[S_EL] = trim
+            s[S_QC] = 0.0
+            s[S_QP] = 0.0
+            s[S_TL] = math.nan
+            s[S_PROT] = 0.0
+            s[S_SAT] = 0.0
+        _law_out(s, out)
+        return
+    if not math.isfinite(stick):
+        stick = 0.0
+    stick = min(max(stick, -1.0), 1.0)
+    # modes from weight on wheels: a change takes effect once it persisted wow_debounce
+    raw_mode = 0.0 if wow_nose else (1.0 if wow_main else 2.0)
+    if raw_mode == s[S_MODE]:
+        s[S_PEND] = -1.0
+    else:
+        if raw_mode != s[S_PEND]:
+            s[S_PEND] = raw_mode
+            s[S_PTIME] = 0.0
+        s[S_PTIME] += c[C_DT]
+        if s[S_PTIME] >= c[C_DEB] - 1e-12:
+            s[S_MODE] = raw_mode
+            s[S_PEND] = -1.0
+    q_pilot = stick * c[C_QMAX]
+    defl = _tire_deflection(main_load, c[C_KT])
+    theta_limit = _strike_attitude(c[C_XT], c[C_ZT], c[C_XM], c[C_ZA], c[C_RT], main_stroke,
+                                   defl, max(h_gear, 0.0)) - c[C_MARGIN]
+    q_cmd = q_pilot
+    protect = False
+    if c[C_PROT] != 0.0 and h_gear < c[C_POFF]:
+        q_allowed = (theta_limit - theta) / c[C_TANT]
+        if q_cmd > q_allowed:
+            q_cmd = q_allowed
+            protect = True
+    sas = c[C_SAS] != 0.0
+    err = q_cmd - q if sas else 0.0
+    raw = -(c[C_KFF] * q_cmd + c[C_KQ] * err + c[C_KI] * s[S_INT]) + c[C_TRIM]
+    if not sas:
+        # no feedback: the (protection-limited) demand drives the elevator directly
+        raw = -(c[C_KFF] + c[C_KQ]) * q_cmd + c[C_TRIM]
+    elevator = min(max(raw, c[C_EMIN]), c[C_EMAX])
+    saturated = elevator != raw
+    integrate = sas and s[S_MODE] != 0.0
+    # anti-windup: do not integrate further into a saturated elevator
+    if integrate and not (saturated and (raw - elevator) * (-err) > 0.0):
+        s[S_INT] += err * c[C_DT]
+    if s[S_MODE] == 0.0:
+        s[S_INT] = 0.0
+    s[S_HAS] = 1.0
+    s[S_EL] = elevator
+    s[S_QC] = q_cmd
+    s[S_QP] = q_pilot
+    s[S_TL] = theta_limit
+    s[S_PROT] = 1.0 if protect else 0.0
+    s[S_SAT] = 1.0 if saturated else 0.0
+    _law_out(s, out)
+
+
+@jit
+def _law_out(s, out):
+    """The last output of the state ``s`` (:data:`LAW_STATE`) into ``out`` (:data:`LAW_OUT`)."""
+    out[0] = s[S_EL]
+    out[1] = s[S_QC]
+    out[2] = s[S_QP]
+    out[3] = s[S_MODE]
+    out[4] = s[S_TL]
+    out[5] = s[S_PROT]
+    out[6] = s[S_INT]
+    out[7] = s[S_SAT]
+
+
+def law_config_array(config, geometry):
+    """:data:`LAW_CONFIG` array of a :class:`PitchLawConfig` and a :class:`TailGeometry`."""
+    values = {f: float(getattr(config, f)) for f in LAW_CONFIG[:C_DT]}
+    values['dt'] = 1.0 / config.rate_hz
+    for f in LAW_CONFIG[C_DT + 1:]:
+        values[f] = float(getattr(geometry, f))
+    return np.array([values[f] for f in LAW_CONFIG])
+
+
 class PitchLaw:
     """
-    Discrete pitch law; call :meth:`step` once per control period.
+    The pitch law of one aircraft in Python: :func:`law_step` on arrays it holds.
+
+    Call :meth:`step` once per control period. The configuration is the
+    :data:`LAW_CONFIG` array of ``config`` and ``geometry``; the state, the
+    :data:`LAW_STATE` array, is read and written by name through :attr:`integrator` and
+    :attr:`mode`, or saved and put back whole with :meth:`snapshot` and :meth:`restore`.
 
     Parameters
     ----------
@@ -258,77 +441,95 @@ class PitchLaw:
 
     """
 
+    __slots__ = ('_config', '_geometry', '_c', '_s', '_out')
+
     def __init__(self, config, geometry):
-        self.config = config
-        self.geometry = geometry
-        self.dt = 1.0 / config.rate_hz
+        self._config = config
+        self._geometry = geometry
+        self._c = law_config_array(config, geometry)
+        self._s = np.zeros(len(LAW_STATE))
+        self._out = np.zeros(len(LAW_OUT))
+        # compile (or load from the cache) now rather than in the first control period
+        law_step(self._c, self._s, 0.0, 0.0, 0.0, True, True, 0.0, 0.0, 0.0, self._out)
         self.reset()
+
+    @property
+    def config(self):
+        """The :class:`PitchLawConfig`; setting it keeps the state (integrator, mode)."""
+        return self._config
+
+    @config.setter
+    def config(self, config):
+        self._c[:] = law_config_array(config, self._geometry)
+        self._config = config
+
+    @property
+    def geometry(self):
+        """The :class:`TailGeometry` of the tail-strike attitude."""
+        return self._geometry
+
+    @property
+    def dt(self):
+        """Control period [s]: 1 / ``config.rate_hz``."""
+        return float(self._c[C_DT])
+
+    @property
+    def integrator(self):
+        """Integrated pitch-rate error [rad] (0 on the ground)."""
+        return float(self._s[S_INT])
+
+    @integrator.setter
+    def integrator(self, value):
+        self._s[S_INT] = value
+
+    @property
+    def mode(self):
+        """Current mode, one of :data:`MODES` (a pending change counts once debounced)."""
+        return MODES[int(self._s[S_MODE])]
+
+    @mode.setter
+    def mode(self, value):
+        self._s[S_MODE] = MODES.index(value)
 
     def reset(self):
         """Clear the integrator and the mode logic (start on the ground)."""
-        self.integrator = 0.0
-        self.mode = 'ground'
-        self._last = None
-        self._pending = None
-        self._pending_time = 0.0
+        law_reset(self._s)
 
-    def _update_mode(self, wow_nose, wow_main):
-        raw = 'ground' if wow_nose else ('rotation' if wow_main else 'flight')
-        if raw == self.mode:
-            self._pending = None
-            return
-        if raw != self._pending:
-            self._pending = raw
-            self._pending_time = 0.0
-        self._pending_time += self.dt
-        if self._pending_time >= self.config.wow_debounce - 1e-12:
-            self.mode = raw
-            self._pending = None
+    def snapshot(self, out=None):
+        """
+        Return a copy of the law's whole state (:data:`LAW_STATE`), for :meth:`restore`.
+
+        Parameters
+        ----------
+        out : ndarray, optional
+            An earlier snapshot to overwrite (no allocation) instead of a new array.
+
+        """
+        if out is None:
+            return self._s.copy()
+        out[:] = self._s
+        return out
+
+    def restore(self, snapshot):
+        """Put back a state taken with :meth:`snapshot` (the configuration is not in it)."""
+        self._s[:] = snapshot
 
     def step(self, inp):
         """
         Advance one period with :class:`LawInputs`; return :class:`LawOutputs`.
 
-        A non-finite stick counts as neutral. A non-finite measurement (q, theta, stroke,
-        height) holds the last output and leaves the integrator and mode untouched: the law
-        never computes from bad data and never returns NaN.
+        :func:`law_step` on the held arrays: a non-finite stick counts as neutral, a
+        non-finite measurement holds the last output and leaves the integrator and mode
+        untouched.
 
         """
-        c = self.config
-        if not all(math.isfinite(v) for v in (inp.q, inp.theta, inp.main_stroke, inp.h_gear,
-                                              inp.main_load)):
-            if self._last is None:
-                trim = min(max(c.elevator_trim, c.elevator_min), c.elevator_max)
-                self._last = LawOutputs(trim, 0.0, 0.0, self.mode, math.nan, False,
-                                        self.integrator, False)
-            return self._last
-        stick = inp.stick if math.isfinite(inp.stick) else 0.0
-        stick = min(max(stick, -1.0), 1.0)
-        self._update_mode(inp.wow_nose, inp.wow_main)
-        q_pilot = stick * c.q_max
-        geo = self.geometry
-        theta_limit = geo.strike_attitude(inp.main_stroke, geo.tire_deflection(inp.main_load),
-                                          max(inp.h_gear, 0.0)) - c.margin
-        q_cmd = q_pilot
-        protect = False
-        if c.protection_enabled and inp.h_gear < c.protection_off_height:
-            q_allowed = (theta_limit - inp.theta) / c.t_anticipation
-            if q_cmd > q_allowed:
-                q_cmd = q_allowed
-                protect = True
-        err = q_cmd - inp.q if c.sas_enabled else 0.0
-        raw = -(c.k_ff * q_cmd + c.k_q * err + c.k_i * self.integrator) + c.elevator_trim
-        if not c.sas_enabled:
-            # no feedback: the (protection-limited) demand drives the elevator directly
-            raw = -(c.k_ff + c.k_q) * q_cmd + c.elevator_trim
-        elevator = min(max(raw, c.elevator_min), c.elevator_max)
-        saturated = elevator != raw
-        integrate = c.sas_enabled and self.mode != 'ground'
-        # anti-windup: do not integrate further into a saturated elevator
-        if integrate and not (saturated and (raw - elevator) * (-err) > 0.0):
-            self.integrator += err * self.dt
-        if self.mode == 'ground':
-            self.integrator = 0.0
-        self._last = LawOutputs(elevator, q_cmd, q_pilot, self.mode, theta_limit, protect,
-                                self.integrator, saturated)
-        return self._last
+        out = self._out
+        # float()/bool(): the one compiled signature whatever number types the caller uses
+        # (an int would compile another one in the middle of a run)
+        law_step(self._c, self._s, float(inp.stick), float(inp.q), float(inp.theta),
+                 bool(inp.wow_nose), bool(inp.wow_main), float(inp.main_stroke),
+                 float(inp.main_load), float(inp.h_gear), out)
+        elevator, q_cmd, q_pilot, mode, theta_limit, protect, integrator, saturated = \
+            out.tolist()
+        return LawOutputs(elevator, q_cmd, q_pilot, MODES[int(mode)], theta_limit,
+                          protect != 0.0, integrator, saturated != 0.0)

@@ -265,6 +265,7 @@ class FbwLoop:
         self.mapping = mapping
         self.state = NamedCache(STATE_FIELDS)
         self.outputs = NamedCache(OUTPUT_FIELDS)
+        self._before = law.snapshot()     # overwritten before each fresh step
         self.reset()
 
     def reset(self):
@@ -283,18 +284,12 @@ class FbwLoop:
         self.held = None
         self.last = None
         self._t_tick = None
-        self._before = None           # the law's state before the last fresh step
-
-    #: attributes of the law that are its configuration, not its state
-    _LAW_CONFIG = ('config', 'geometry', 'dt')
-
-    def _law_state(self):
-        return {k: v for k, v in vars(self.law).items() if k not in self._LAW_CONFIG}
+        self._can_retick = False      # _before holds the law's state before the last step
 
     @property
     def can_retick(self):
         """True when the last period stepped the law on fresh inputs (:meth:`retick` works)."""
-        return self._before is not None
+        return self._can_retick
 
     def set_config(self, config):
         """
@@ -315,7 +310,7 @@ class FbwLoop:
         if config.sas_enabled and not old.sas_enabled:
             self.law.integrator = 0.0
         self.law.config = config
-        self._before = None           # no recomputation across a configuration change
+        self._can_retick = False      # no recomputation across a configuration change
 
     def update_switches(self, **changes):
         """
@@ -447,11 +442,12 @@ class FbwLoop:
         stale = bool(reason)
         if stale:
             self.stale_count += 1
-            self._before = None
+            self._can_retick = False
             out = self.last
             elevator = self.held
         else:
-            self._before = self._law_state()
+            self.law.snapshot(self._before)
+            self._can_retick = True
             out = self.law.step(self.law_inputs(stick))
             self.last = out
             self.held = elevator = out.elevator
@@ -477,16 +473,15 @@ class FbwLoop:
             nothing to compute again, the next state sample will.
 
         """
-        if self._before is None:
+        if not self._can_retick:
             return None
-        vars(self.law).update(self._before)
+        self.law.restore(self._before)
         if self.stick_time is None:
             stick, stick_age, lost = 0.0, -1.0, True
         else:
             stick_age = max(t_joy - self.stick_time, 0.0)
             lost = stick_age > self.joy_timeout
             stick = 0.0 if lost else self.stick
-        self._before = self._law_state()
         out = self.law.step(self.law_inputs(stick))
         self.last = out
         self.held = out.elevator

@@ -1,11 +1,17 @@
 """
-The one takeoff event detector: live (per harness step) or over recorded time histories.
+The one takeoff event detector: live (per harness step), over recorded time histories, or
+inside the batch engine's compiled loop.
 
-:class:`EventDetector` is updated with ``(t, x, y)``: the time [s], the 12 rigid-body states
+The detector exists once, compiled: :func:`detect` advances it one sample over float arrays,
+the events :data:`EVENTS` x :data:`EVENT_FIELDS`, the running extremes :data:`EXTREMES`
+and two flags :data:`DETECTOR_FLAGS` (:func:`detector_reset` starts them). The batch engine
+(:mod:`ground_sim.campaign.batch`) calls it from its compiled loop at every physics step;
+:class:`EventDetector` is its Python face (the settings, the arrays it holds, ``events`` and
+``extremes`` as dicts), updated with ``(t, x, y)``: the time [s], the 12 rigid-body states
 (``state.X``) and the outputs (``state.Y``) of one sample. The offline harness
 (:mod:`ground_sim.flight.harness`) feeds it the simulator's read-only views at every step;
 :func:`events_from_history` feeds it the rows of recorded time histories (a bag, the
-bring-up's flight log), so a live run and its recording give the same events by
+bring-up's flight log), so a live run, its recording and a batch row give the same events by
 construction. :func:`flight_summary` turns a detector into the ``summary`` of the JSON of
 ``ground-sim up`` and ``ground-sim fly`` (one builder for both).
 
@@ -29,13 +35,14 @@ Running extremes (:attr:`EventDetector.extremes`): ``max_pitch`` [rad] and
 ``min_tail_clearance`` [m] from ``v_r`` on (None before), ``max_abs_y_e`` [m], ``max_abs_psi``
 [rad], ``max_abs_phi`` [rad], ``max_ground_speed`` [m/s], ``max_h_gear`` [m] over the whole run.
 A non-finite value (a channel missing from a recording) never triggers an event nor moves an
-extreme.
+extreme: a condition on it is false (a non-finite wheel load is no loaded wheel).
 """
 
 import math
 
 import numpy as np
 
+from ground_sim.model._jit import jit
 from ground_sim.state import N_X
 from ground_sim.state import N_Y
 from ground_sim.state import X
@@ -51,13 +58,32 @@ MOVING_SPEED = 10.0         # [m/s] ground speed that arms the stop detection
 #: default, which the sim node uses (the offline harness reads its simulator's own value)
 RUNWAY_HALF_WIDTH = 60.0
 
-#: every event the detector can report, in their usual order
-EVENT_NAMES = ('v_r', 'nose_wheel_liftoff', 'main_gear_liftoff', 'screen_35ft', 'stop',
-               'tail_strike', 'runway_exit')
-#: running extremes (name -> unit)
+# ------------------------------------------------------------------------------ layouts
+#: every event the detector can report, in their usual order: the rows of the events array
+#: (within one sample they are recorded in this order)
+EVENTS = ('v_r', 'nose_wheel_liftoff', 'main_gear_liftoff', 'screen_35ft', 'stop',
+          'tail_strike', 'runway_exit')
+#: the same (its name before the layouts)
+EVENT_NAMES = EVENTS
+#: the columns of the events array: what the aircraft was at the event, the time t [s], x_e
+#: [m], the true airspeed v_true [m/s], the calibrated airspeed [kt] and the pitch attitude
+#: theta [rad]; a row of NaN: the event did not happen (yet)
+EVENT_FIELDS = ('t', 'x_e', 'v_true', 'v_cal_kt', 'theta')
+#: running extremes (name -> unit), in the order of the extremes array; ``max_pitch`` and
+#: ``min_tail_clearance`` are NaN there before V_R
 EXTREMES = {'max_pitch': 'rad', 'min_tail_clearance': 'm', 'max_abs_y_e': 'm',
             'max_abs_psi': 'rad', 'max_abs_phi': 'rad', 'max_ground_speed': 'm/s',
             'max_h_gear': 'm'}
+#: the detector's flags array (0/1): V_R reached; the stop detection armed (``moving_speed``
+#: reached)
+DETECTOR_FLAGS = ('after_vr', 'armed')
+
+(EV_V_R, EV_NOSE_WHEEL_LIFTOFF, EV_MAIN_GEAR_LIFTOFF, EV_SCREEN_35FT, EV_STOP, EV_TAIL_STRIKE,
+ EV_RUNWAY_EXIT) = range(len(EVENTS))
+EF_T, EF_X_E, EF_V_TRUE, EF_V_CAL_KT, EF_THETA = range(len(EVENT_FIELDS))
+(EX_MAX_PITCH, EX_MIN_TAIL_CLEARANCE, EX_MAX_ABS_Y_E, EX_MAX_ABS_PSI, EX_MAX_ABS_PHI,
+ EX_MAX_GROUND_SPEED, EX_MAX_H_GEAR) = range(len(EXTREMES))
+FL_AFTER_VR, FL_ARMED = range(len(DETECTOR_FLAGS))
 
 _X_E, _Y_E, _THETA, _PSI, _PHI = int(X.X_E), int(X.Y_E), int(X.THETA), int(X.PSI), int(X.PHI)
 _V_TRUE, _V_CAL, _GS = int(Y.V_TRUE), int(Y.V_CAL), int(Y.GROUND_SPEED)
@@ -65,9 +91,158 @@ _L_NOSE, _L_LEFT, _L_RIGHT = int(Y.LOAD_NOSE), int(Y.LOAD_LEFT), int(Y.LOAD_RIGH
 _H_GEAR, _TAIL = int(Y.H_GEAR), int(Y.TAIL_CLEARANCE)
 
 
+# ------------------------------------------------------------------------------ compiled
+@jit
+def detector_reset(ev, ex, flags):
+    """
+    Forget every event and extreme: the arrays of :func:`detect` at the start of a run.
+
+    ``ev`` (:data:`EVENTS` x :data:`EVENT_FIELDS`) all NaN; ``ex`` (:data:`EXTREMES`):
+    ``max_pitch`` and ``min_tail_clearance`` NaN (none before V_R), the absolute values and
+    the ground speed 0 [m, rad, m/s], ``max_h_gear`` -inf [m]; ``flags`` 0.
+
+    """
+    ev[:, :] = math.nan
+    ex[EX_MAX_PITCH] = math.nan
+    ex[EX_MIN_TAIL_CLEARANCE] = math.nan
+    ex[EX_MAX_ABS_Y_E] = 0.0
+    ex[EX_MAX_ABS_PSI] = 0.0
+    ex[EX_MAX_ABS_PHI] = 0.0
+    ex[EX_MAX_GROUND_SPEED] = 0.0
+    ex[EX_MAX_H_GEAR] = -math.inf
+    flags[:] = 0.0
+
+
+@jit
+def _mark(ev, k, t, x, y):
+    """Record event ``k`` (a row of ``ev``) at this sample; return its bit ``1 << k``."""
+    ev[k, EF_T] = t
+    ev[k, EF_X_E] = x[_X_E]
+    ev[k, EF_V_TRUE] = y[_V_TRUE]
+    ev[k, EF_V_CAL_KT] = y[_V_CAL] / KT
+    ev[k, EF_THETA] = x[_THETA]
+    return 1 << k
+
+
+@jit
+def _positive(v):
+    """``v`` > 0 and finite."""
+    return math.isfinite(v) and v > 0.0
+
+
+@jit
+def _not_positive(v):
+    """``v`` <= 0 and finite."""
+    return math.isfinite(v) and v <= 0.0
+
+
+@jit
+def detect(t, x, y, v_r, runway_half_width, runway_length, stop_speed, moving_speed,
+           screen_height, ev, ex, flags):
+    """
+    Take one sample: record the events whose condition first holds, move the extremes.
+
+    Allocates nothing; a non-finite value never triggers an event nor moves an extreme.
+
+    Parameters
+    ----------
+    t : float
+        Time of the sample [s], finite (an event's time marks it recorded).
+    x : ndarray, shape (>= 12,)
+        Rigid-body states (``state.X``; the lag states may follow) [SI, rad].
+    y : ndarray, shape (>= N_Y,)
+        Outputs (``state.Y``) [SI, rad].
+    v_r : float
+        Rotation speed [m/s], a calibrated airspeed.
+    runway_half_width, runway_length : float
+        Lateral offset [m] beyond which, and distance from the start point [m] past which,
+        the aircraft has left the runway; NaN: no such check.
+    stop_speed, moving_speed : float
+        Ground speeds [m/s]: below the first a rejected takeoff has stopped, once the
+        second was reached.
+    screen_height : float
+        Wheel height of the ``screen_35ft`` event [m].
+    ev : ndarray, shape (len(EVENTS), len(EVENT_FIELDS))
+        The events, updated in place (a row is written once, at its event).
+    ex : ndarray, shape (len(EXTREMES),)
+        The running extremes, updated in place.
+    flags : ndarray, shape (len(DETECTOR_FLAGS),)
+        The detector's flags, updated in place.
+
+    Returns
+    -------
+    int
+        The events recorded at this sample: bit ``k`` for ``EVENTS[k]`` (0: none).
+
+    """
+    if x.shape[0] < N_X or y.shape[0] < N_Y:
+        raise IndexError('detect: x needs the 12 states and y the N_Y outputs')
+    fired = 0
+    v_cal = y[_V_CAL]
+    if flags[FL_AFTER_VR] == 0.0 and math.isfinite(v_cal) and v_cal >= v_r:
+        flags[FL_AFTER_VR] = 1.0
+        fired |= _mark(ev, EV_V_R, t, x, y)
+    l_nose, l_left, l_right = y[_L_NOSE], y[_L_LEFT], y[_L_RIGHT]
+    h_gear, tail = y[_H_GEAR], y[_TAIL]
+    if flags[FL_AFTER_VR] != 0.0:
+        if math.isnan(ev[EV_MAIN_GEAR_LIFTOFF, EF_T]):
+            if math.isnan(ev[EV_NOSE_WHEEL_LIFTOFF, EF_T]) and _not_positive(l_nose):
+                fired |= _mark(ev, EV_NOSE_WHEEL_LIFTOFF, t, x, y)
+            if (not math.isnan(ev[EV_NOSE_WHEEL_LIFTOFF, EF_T]) and _not_positive(l_left)
+                    and _not_positive(l_right)):
+                fired |= _mark(ev, EV_MAIN_GEAR_LIFTOFF, t, x, y)
+        if (math.isnan(ev[EV_SCREEN_35FT, EF_T])
+                and not math.isnan(ev[EV_MAIN_GEAR_LIFTOFF, EF_T])
+                and math.isfinite(h_gear) and h_gear >= screen_height):
+            fired |= _mark(ev, EV_SCREEN_35FT, t, x, y)
+        theta = x[_THETA]
+        if math.isfinite(theta) and (math.isnan(ex[EX_MAX_PITCH]) or theta > ex[EX_MAX_PITCH]):
+            ex[EX_MAX_PITCH] = theta
+        if math.isfinite(tail) and (math.isnan(ex[EX_MIN_TAIL_CLEARANCE])
+                                    or tail < ex[EX_MIN_TAIL_CLEARANCE]):
+            ex[EX_MIN_TAIL_CLEARANCE] = tail
+    gs = y[_GS]
+    loaded = _positive(l_nose) or _positive(l_left) or _positive(l_right)
+    if math.isfinite(gs):
+        if gs >= moving_speed:
+            flags[FL_ARMED] = 1.0
+        elif (flags[FL_ARMED] != 0.0 and gs < stop_speed and math.isnan(ev[EV_STOP, EF_T])
+              and loaded):
+            fired |= _mark(ev, EV_STOP, t, x, y)
+    if math.isnan(ev[EV_TAIL_STRIKE, EF_T]) and _not_positive(tail):
+        fired |= _mark(ev, EV_TAIL_STRIKE, t, x, y)
+    x_e = x[_X_E]
+    ye = abs(x[_Y_E])
+    if math.isnan(ev[EV_RUNWAY_EXIT, EF_T]) and loaded and (
+            (math.isfinite(ye) and ye > runway_half_width)
+            or (math.isfinite(x_e) and x_e > runway_length)):
+        fired |= _mark(ev, EV_RUNWAY_EXIT, t, x, y)
+    if math.isfinite(ye) and ye > ex[EX_MAX_ABS_Y_E]:
+        ex[EX_MAX_ABS_Y_E] = ye
+    v = abs(x[_PSI])
+    if math.isfinite(v) and v > ex[EX_MAX_ABS_PSI]:
+        ex[EX_MAX_ABS_PSI] = v
+    v = abs(x[_PHI])
+    if math.isfinite(v) and v > ex[EX_MAX_ABS_PHI]:
+        ex[EX_MAX_ABS_PHI] = v
+    if math.isfinite(gs) and gs > ex[EX_MAX_GROUND_SPEED]:
+        ex[EX_MAX_GROUND_SPEED] = gs
+    if math.isfinite(h_gear) and h_gear > ex[EX_MAX_H_GEAR]:
+        ex[EX_MAX_H_GEAR] = h_gear
+    return fired
+
+
+# ------------------------------------------------------------------------------ Python face
+_NDARRAY = np.ndarray
+_FROM_V_R = (EX_MAX_PITCH, EX_MIN_TAIL_CLEARANCE)
+
+
 class EventDetector:
     """
     Takeoff events and running extremes, updated one sample at a time.
+
+    The Python face of :func:`detect`: it holds the settings and the arrays (:attr:`ev`,
+    :attr:`ex`, :attr:`flags`) and gives them as dicts.
 
     Parameters
     ----------
@@ -88,13 +263,23 @@ class EventDetector:
     Attributes
     ----------
     events : dict
-        Event name -> ``{'t_s', 'x_m', 'v_true_mps', 'v_cal_kt'}``, in order of occurrence.
+        Event name -> ``{'t_s', 'x_m', 'v_true_mps', 'v_cal_kt'}`` [s, m, m/s, kt], in order
+        of occurrence: an event's row of :attr:`ev`, added by the update that recorded it
+        (a plain dict, so the loop's per-step ``name in events`` costs a dict lookup).
     extremes : dict
-        See :data:`EXTREMES`; ``max_pitch`` and ``min_tail_clearance`` are None before V_R.
+        See :data:`EXTREMES` [rad, m, m/s]; ``max_pitch`` and ``min_tail_clearance`` are None
+        before V_R (read only).
     samples : int
         Number of updates since :meth:`reset`.
+    ev, ex, flags : ndarray
+        The arrays of :func:`detect` (:data:`EVENTS` x :data:`EVENT_FIELDS`,
+        :data:`EXTREMES`, :data:`DETECTOR_FLAGS`), for inspection.
 
     """
+
+    __slots__ = ('_v_r', '_runway_half_width', '_runway_length', '_stop_speed',
+                 '_moving_speed', '_screen_height', '_ev', '_ex', '_flags', '_args', 'events',
+                 'samples')
 
     def __init__(self, v_r, runway_half_width=None, runway_length=None, stop_speed=STOP_SPEED,
                  moving_speed=MOVING_SPEED, screen_height=SCREEN_HEIGHT):
@@ -107,33 +292,44 @@ class EventDetector:
                             ('runway_length', runway_length)):
             if value is not None and not value > 0.0:
                 raise ValueError(f'{name} must be a positive length [m] or None, got {value}')
-        self.v_r = float(v_r)
-        self.runway_half_width = runway_half_width
-        self.runway_length = runway_length
-        self.stop_speed = float(stop_speed)
-        self.moving_speed = float(moving_speed)
-        self.screen_height = float(screen_height)
+        self._v_r = float(v_r)
+        self._runway_half_width = runway_half_width
+        self._runway_length = runway_length
+        self._stop_speed = float(stop_speed)
+        self._moving_speed = float(moving_speed)
+        self._screen_height = float(screen_height)
+        self._ev = np.empty((len(EVENTS), len(EVENT_FIELDS)))
+        self._ex = np.empty(len(EXTREMES))
+        self._flags = np.empty(len(DETECTOR_FLAGS))
+        # detect's arguments after (t, x, y), bound once
+        self._args = (self._v_r,
+                      math.nan if runway_half_width is None else float(runway_half_width),
+                      math.nan if runway_length is None else float(runway_length),
+                      self._stop_speed, self._moving_speed, self._screen_height,
+                      self._ev, self._ex, self._flags)
         self.reset()
+
+    v_r = property(lambda self: self._v_r, doc='Rotation speed [m/s] (calibrated).')
+    runway_half_width = property(lambda self: self._runway_half_width,
+                                 doc='Runway half width [m] or None.')
+    runway_length = property(lambda self: self._runway_length, doc='Runway length [m] or None.')
+    stop_speed = property(lambda self: self._stop_speed, doc='Stop ground speed [m/s].')
+    moving_speed = property(lambda self: self._moving_speed,
+                            doc='Ground speed that arms the stop [m/s].')
+    screen_height = property(lambda self: self._screen_height, doc='Screen height [m].')
+    ev = property(lambda self: self._ev, doc='The events array (EVENTS x EVENT_FIELDS).')
+    ex = property(lambda self: self._ex, doc='The extremes array (EXTREMES).')
+    flags = property(lambda self: self._flags, doc='The flags array (DETECTOR_FLAGS).')
 
     def reset(self):
         """Forget every event and extreme."""
+        detector_reset(self._ev, self._ex, self._flags)
         self.events = {}
-        self.extremes = {'max_pitch': None, 'min_tail_clearance': None, 'max_abs_y_e': 0.0,
-                         'max_abs_psi': 0.0, 'max_abs_phi': 0.0, 'max_ground_speed': 0.0,
-                         'max_h_gear': -math.inf}
         self.samples = 0
-        self._after_vr = False
-        self._armed = False
-        self._max_pitch = -math.inf
-        self._min_tail = math.inf
-
-    def _mark(self, name, t, x, y):
-        self.events[name] = {'t_s': float(t), 'x_m': float(x[_X_E]),
-                             'v_true_mps': float(y[_V_TRUE]), 'v_cal_kt': float(y[_V_CAL] / KT)}
 
     def update(self, t, x, y):
         """
-        Take one sample.
+        Take one sample (:func:`detect`).
 
         Parameters
         ----------
@@ -150,58 +346,28 @@ class EventDetector:
             True when an event was recorded at this sample.
 
         """
-        ev = self.events
-        n_before = len(ev)
         self.samples += 1
-        if not self._after_vr and y[_V_CAL] >= self.v_r:
-            self._after_vr = True
-            self._mark('v_r', t, x, y)
-        if self._after_vr:
-            if 'main_gear_liftoff' not in ev:
-                if 'nose_wheel_liftoff' not in ev and y[_L_NOSE] <= 0.0:
-                    self._mark('nose_wheel_liftoff', t, x, y)
-                if ('nose_wheel_liftoff' in ev and y[_L_LEFT] <= 0.0
-                        and y[_L_RIGHT] <= 0.0):
-                    self._mark('main_gear_liftoff', t, x, y)
-            if ('screen_35ft' not in ev and 'main_gear_liftoff' in ev
-                    and y[_H_GEAR] >= self.screen_height):
-                self._mark('screen_35ft', t, x, y)
-            theta = x[_THETA]
-            if theta > self._max_pitch:
-                self._max_pitch = theta
-                self.extremes['max_pitch'] = float(theta)
-            tail = y[_TAIL]
-            if tail < self._min_tail:
-                self._min_tail = tail
-                self.extremes['min_tail_clearance'] = float(tail)
-        gs = y[_GS]
-        if gs >= self.moving_speed:
-            self._armed = True
-        elif (self._armed and gs < self.stop_speed and 'stop' not in ev
-              and (y[_L_NOSE] > 0.0 or y[_L_LEFT] > 0.0 or y[_L_RIGHT] > 0.0)):
-            self._mark('stop', t, x, y)
-        if 'tail_strike' not in ev and y[_TAIL] <= 0.0:
-            self._mark('tail_strike', t, x, y)
-        ye = abs(x[_Y_E])
-        on_ground = y[_L_NOSE] > 0.0 or y[_L_LEFT] > 0.0 or y[_L_RIGHT] > 0.0
-        if 'runway_exit' not in ev and on_ground and (
-                (self.runway_half_width is not None and ye > self.runway_half_width)
-                or (self.runway_length is not None and x[_X_E] > self.runway_length)):
-            self._mark('runway_exit', t, x, y)
-        ex = self.extremes
-        if ye > ex['max_abs_y_e']:
-            ex['max_abs_y_e'] = float(ye)
-        v = abs(x[_PSI])
-        if v > ex['max_abs_psi']:
-            ex['max_abs_psi'] = float(v)
-        v = abs(x[_PHI])
-        if v > ex['max_abs_phi']:
-            ex['max_abs_phi'] = float(v)
-        if gs > ex['max_ground_speed']:
-            ex['max_ground_speed'] = float(gs)
-        if y[_H_GEAR] > ex['max_h_gear']:
-            ex['max_h_gear'] = float(y[_H_GEAR])
-        return len(ev) != n_before
+        if type(x) is not _NDARRAY:
+            x = np.asarray(x, dtype=float)
+        if type(y) is not _NDARRAY:
+            y = np.asarray(y, dtype=float)
+        fired = detect(t, x, y, *self._args)
+        if not fired:
+            return False
+        ev = self._ev
+        for k in range(len(EVENTS)):        # within a sample, in EVENTS order
+            if fired >> k & 1:
+                self.events[EVENTS[k]] = {
+                    't_s': float(ev[k, EF_T]), 'x_m': float(ev[k, EF_X_E]),
+                    'v_true_mps': float(ev[k, EF_V_TRUE]), 'v_cal_kt': float(ev[k, EF_V_CAL_KT])}
+        return True
+
+    @property
+    def extremes(self):
+        """:data:`EXTREMES` name -> value [rad, m, m/s]; the first two None before V_R."""
+        ex = self._ex
+        return {name: (None if k in _FROM_V_R and math.isnan(ex[k]) else float(ex[k]))
+                for k, name in enumerate(EXTREMES)}
 
 
 def history_arrays(history):

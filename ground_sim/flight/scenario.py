@@ -160,6 +160,12 @@ class Gust(_Checked):
     shape: str = spec('full', choices=('full', 'ramp'), doc='1-cos up and down, or up and hold')
 
 
+#: the most gusts and events a scenario holds (the environment's fixed-size arrays,
+#: :mod:`ground_sim.flight.environment`)
+MAX_GUSTS = 4
+MAX_EVENTS = 8
+
+
 @dataclass(frozen=True)
 class Wind(_Checked):
     """``wind``: mean wind with shear, turbulence and gusts."""
@@ -170,6 +176,11 @@ class Wind(_Checked):
     z0_ft: float = spec(0.15, 'ft', 0.01, 5.0, doc='surface roughness length')
     turbulence: typing.Optional[Turbulence] = group(optional=True, doc='turbulence')
     gusts: tuple = spec((), item=Gust, doc='discrete gusts')
+
+    def consistency(self):
+        """At most :data:`MAX_GUSTS` gusts."""
+        if len(self.gusts) > MAX_GUSTS:
+            yield 'gusts', f'at most {MAX_GUSTS} gusts, got {len(self.gusts)}'
 
 
 @dataclass(frozen=True)
@@ -287,6 +298,8 @@ class Scenario(_Checked):
     def consistency(self):
         """Event names unique, and every ``after`` names an event of the file."""
         names = [e.name for e in self.events]
+        if len(names) > MAX_EVENTS:
+            yield 'events', f'at most {MAX_EVENTS} events, got {len(names)}'
         for i, n in enumerate(names):
             if names.index(n) != i:
                 yield f'events[{i}].name', f'duplicate event name {n!r}'
