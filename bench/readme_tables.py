@@ -72,14 +72,27 @@ def _r(s, fmt='.2f', unit=''):
     return f"{s['median']:{fmt}} ({s['min']:{fmt}}-{s['max']:{fmt}}){u}"
 
 
+def _known_misses():
+    """The reasons of the goals known to be missed (``bench/results/known_misses.json``: the
+    one place they are written; a result's own copy is what was known when it ran)."""
+    try:
+        with open(os.path.join(RESULTS, 'known_misses.json'), encoding='utf-8') as fh:
+            return json.load(fh)
+    except FileNotFoundError:
+        return {}
+
+
+KNOWN_MISSES = _known_misses()
+
+
 def _goals(res):
     """The goal line of a result."""
     parts = []
     for g in res['goals']:
         if g['passed']:
             state = 'met'
-        elif g['name'] in res.get('known_misses', {}):
-            state = f"**known miss**: {res['known_misses'][g['name']]}"
+        elif f"{res['bench']}:{g['name']}" in KNOWN_MISSES:
+            state = f"**known miss**: {KNOWN_MISSES[res['bench'] + ':' + g['name']]}"
         else:
             state = '**MISSED**'
         unit = f" {g['unit']}" if g['unit'] else ''

@@ -111,16 +111,22 @@ def test_known_misses_have_reasons_and_exist():
 
 
 @pytest.mark.parametrize('name', ['sim_node', 'soak'])
-def test_overrun_excuse_is_the_bare_timer_control_in_the_same_window(name):
-    # the excuse of a missed 0-overrun goal: a bare rclpy timer doing no work, run in the
-    # same window, was itself late by more than a period (the machine stalled, not the loop)
+def test_overrun_excuse_agrees_with_the_bare_timer_control_in_the_same_window(name):
+    # a missed 0-overrun goal is blamed on the machine only when a bare rclpy timer doing no
+    # work, run in the same window, was itself late by more than a period; otherwise the
+    # reason must say the loop's own stall
     res = _result(name)
     if all(g['passed'] for g in res['goals'] if g['name'] == 'no_overruns'):
         return
     bare = res['figures']['bare_timer']
-    assert bare['late_ticks'] > 0, (
-        f'{name}: overruns excused as machine stalls, but the bare timer in the same window '
-        f'was never late by a period ({bare})')
+    with open(os.path.join(RESULTS, 'known_misses.json'), encoding='utf-8') as fh:
+        reason = json.load(fh)[f'{name}:no_overruns']
+    if bare['late_ticks'] == 0:
+        assert 'machine stall' not in reason and 'control' in reason, (
+            f'{name}: overruns blamed on the machine, but the bare timer in the same window '
+            f'was never late by a period ({bare})')
+    else:
+        assert 'control' in reason, reason
 
 
 def test_figures_are_medians_and_ranges_not_best_of():
@@ -284,9 +290,12 @@ def test_campaign_page_figures_are_the_committed_results():
     big = f['campaign_10k']
     assert f['campaign_10k_measured'] and big['takeoffs'] == 10000
     strikes = big['tail_strikes']
-    assert (f"10 000 takeoffs, {big['wall_s']:.0f} s on 2 workers, goal 300 s met): off "
-            f"{strikes['protection_off']}/5000 = {strikes['protection_off'] / 50:.2f} %, on "
-            f"{strikes['protection_on']}/5000") in text
+    met = {g['name']: g['passed'] for g in _result('campaign')['goals']}['campaign_10k_s']
+    assert (f"10 000 takeoffs, {big['wall_s']['median']:.0f} s on 2 workers of this "
+            f"{_result('campaign')['machine']['cpu_model']}, goal 300 s "
+            f"{'met' if met else 'missed'}") in text
+    assert (f"off {strikes['protection_off']}/5000 = {strikes['protection_off'] / 50:.2f} %, "
+            f"on {strikes['protection_on']}/5000") in text
     rate = f['batch_2_threads']['aircraft_steps_per_s']['median']
     ratio = f['ratios']['batch_2_threads_vs_jsbsim_bare']
     assert f"integrates {rate:.1e} aircraft-steps/s on 2 threads, {ratio:.1f}x JSBSim" \

@@ -16,14 +16,14 @@ from ground_sim.fcs.control_laws import MODES
 from ground_sim.fcs.control_laws import PitchLaw
 from ground_sim.fcs.control_laws import TailGeometry
 from ground_sim.fcs.control_laws import WOW_THRESHOLD
-from ground_sim.fcs.fbw_loop import fallback_mapping
-from ground_sim.fcs.fbw_loop import FbwLoop
-from ground_sim.fcs.fbw_loop import NamedCache
-from ground_sim.fcs.fbw_loop import OUTPUT_FIELDS
-from ground_sim.fcs.fbw_loop import STATE_FIELDS
-from ground_sim.fcs.fbw_loop import STATUS_NAMES
-from ground_sim.fcs.fbw_loop import STATUS_UNITS
-from ground_sim.fcs.fbw_loop import stick_from_joy
+from ground_sim.runtime.fbw_loop import fallback_mapping
+from ground_sim.runtime.fbw_loop import FbwLoop
+from ground_sim.runtime.fbw_loop import NamedCache
+from ground_sim.runtime.fbw_loop import OUTPUT_FIELDS
+from ground_sim.runtime.fbw_loop import STATE_FIELDS
+from ground_sim.runtime.fbw_loop import STATUS_NAMES
+from ground_sim.runtime.fbw_loop import STATUS_UNITS
+from ground_sim.runtime.fbw_loop import stick_from_joy
 from ground_sim.flight.start import rest_simulator
 from ground_sim.pilots.mapping import load_mapping
 from ground_sim.state import OUTPUT_NAMES
@@ -60,7 +60,7 @@ def _status(tick):
 
 
 def test_pure_core_imports_no_ros():
-    code = 'import sys, ground_sim.fcs.fbw_loop; sys.exit(int(\'rclpy\' in sys.modules))'
+    code = 'import sys, ground_sim.runtime.fbw_loop; sys.exit(int(\'rclpy\' in sys.modules))'
     assert subprocess.run([sys.executable, '-c', code], timeout=60).returncode == 0
 
 

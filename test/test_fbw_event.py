@@ -20,7 +20,7 @@ from ros_helpers import spin_until as _spin_until
 from sensor_msgs.msg import JointState
 from sensor_msgs.msg import Joy
 
-from ground_sim.fcs.fbw_loop import STATUS_NAMES
+from ground_sim.runtime.fbw_loop import STATUS_NAMES
 from ground_sim.state import OUTPUT_NAMES
 from ground_sim.state import STATE_NAMES
 

@@ -32,7 +32,7 @@ from sensor_msgs.msg import Joy
 from ground_sim.aircraft import load_aircraft
 from ground_sim.fcs.control_laws import load_pitch_law_config
 from ground_sim.fcs.control_laws import TailGeometry
-from ground_sim.fcs.fbw_loop import STATUS_NAMES
+from ground_sim.runtime.fbw_loop import STATUS_NAMES
 from ground_sim.state import OUTPUT_NAMES
 from ground_sim.state import STATE_NAMES
 

@@ -25,8 +25,8 @@ from ground_sim.analysis import scene
 from ground_sim.fcs.control_laws import load_pitch_law_config
 from ground_sim.fcs.control_laws import PitchLaw
 from ground_sim.fcs.control_laws import TailGeometry
-from ground_sim.fcs.fbw_loop import FbwLoop
-from ground_sim.fcs.fbw_loop import STATUS_NAMES
+from ground_sim.runtime.fbw_loop import FbwLoop
+from ground_sim.runtime.fbw_loop import STATUS_NAMES
 from ground_sim.flight.start import rest_simulator
 from ground_sim.pilots.mapping import load_mapping
 from ground_sim.runtime.command_mux import SURFACES

@@ -14,17 +14,21 @@ every physics step (one tick per step)
 3. the pitch law (:meth:`ground_sim.fcs.control_laws.PitchLaw.step`: pitch-rate command,
    SAS, tail-strike protection, weight-on-wheels modes with debounce, anti-windup) at its
    own rate, on its inputs after the sensor faults, its elevator held between periods;
-4. with a scenario (``environment=``) the :class:`ground_sim.flight.environment.Environment`
-   update and command: the events (every trigger and action: engine cuts and the pilot's
-   recognition time, actuator and sensor faults, brake failures, rejects with the RTO
-   autobrake and spoilers, set inputs) and the air (wind, shear, turbulence, gusts);
+4. with a scenario (``environment=``) the environment's compiled update and command
+   (:func:`ground_sim.flight.environment.env_update`, ``env_command``, ``env_measure``, the
+   ones :class:`~ground_sim.flight.environment.Environment` runs): the events (every
+   trigger and action: engine cuts and the pilot's recognition time, actuator and sensor
+   faults, brake failures, rejects with the RTO autobrake and spoilers, set inputs) and the
+   air (wind, shear, turbulence, gusts);
 5. the end tests (35 ft, stopped after a reject, time limit), then one RK4 step of the
    compiled kernel (:func:`ground_sim.model.equations_of_motion.model`, with the actuators,
    engines and gear) and the simulator's termination rules (non-finite state: the step is
    undone; runway excursion).
 
-The same floating-point operations in the same order as the Python objects, so a batch row
-equals the single-aircraft harness bit for bit (test_campaign_batch). One saving that keeps
+The law, the detector and the environment are the very functions the single-aircraft
+harness runs, called in the harness's order, so a batch row equals the harness bit for bit
+(test_campaign_batch); what this module adds is the loop over aircraft, the sharing of a
+run's variants, chunking and the results. One saving that keeps
 that: the kernel evaluation at the end of a step (the outputs the next tick reads) is the
 next step's first RK4 stage whenever the command did not change, and is then reused
 (9 of 10 steps at a 100 Hz law and a 1 ms step).

@@ -237,7 +237,7 @@ def law_inputs(stick, state, outputs):
     Build the :class:`LawInputs` of one period from named state and outputs.
 
     The one place where the law's inputs are assembled: the FBW node's loop
-    (:class:`ground_sim.fcs.fbw_loop.FbwLoop`) and therefore the offline harness
+    (:class:`ground_sim.runtime.fbw_loop.FbwLoop`) and therefore the offline harness
     (:mod:`ground_sim.flight.harness`) use it.
 
     Parameters

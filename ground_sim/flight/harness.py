@@ -13,7 +13,7 @@ each tick, on the state the simulator is in:
    ScriptedPilot` profile whose Joy axes/buttons and override pairs go through the sim
    node's :class:`ground_sim.runtime.command_mux.CommandMux`, as the sim node arbitrates);
 3. the pitch law, when there is one, runs at its own rate through the FBW node's loop
-   (:class:`PitchLawLoop` around :class:`ground_sim.fcs.fbw_loop.FbwLoop`), its elevator
+   (:class:`PitchLawLoop` around :class:`ground_sim.runtime.fbw_loop.FbwLoop`), its elevator
    held between periods (zero-order hold);
 4. the command is formed (:class:`FixedCommand` or :class:`MuxCommand`), then handed to the
    *environment* hook, which may change it or the simulator (wind, failures: the coming
@@ -32,8 +32,8 @@ import math
 
 import numpy as np
 
-from ground_sim.fcs.fbw_loop import fallback_mapping
-from ground_sim.fcs.fbw_loop import FbwLoop
+from ground_sim.runtime.fbw_loop import fallback_mapping
+from ground_sim.runtime.fbw_loop import FbwLoop
 from ground_sim.flight.channels import CHANNELS
 from ground_sim.flight.events import EventDetector
 from ground_sim.flight.events import flight_summary
@@ -315,7 +315,7 @@ class ProfilePilot:
     Each step the pilot's output is decoded from its Joy axes (float32) and buttons by
     :func:`ground_sim.pilots.mapping.pilot_command` into the sim node's mux, with its
     override pairs on the throttle and brake inputs; with a pitch law the same Joy goes to
-    the FBW loop (:meth:`ground_sim.fcs.fbw_loop.FbwLoop.on_joy`), as over ROS.
+    the FBW loop (:meth:`ground_sim.runtime.fbw_loop.FbwLoop.on_joy`), as over ROS.
 
     Parameters
     ----------

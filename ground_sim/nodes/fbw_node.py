@@ -1,7 +1,7 @@
 """
 Fly-by-wire node: the pitch law between the pilot's stick and the simulator's elevator.
 
-A thin shell around :class:`ground_sim.fcs.fbw_loop.FbwLoop` (the inputs, freshness, hold
+A thin shell around :class:`ground_sim.runtime.fbw_loop.FbwLoop` (the inputs, freshness, hold
 and status logic live there, without ROS). Run ``fbw_node`` (or
 ``python -m ground_sim.nodes.fbw_node``), node name ``fbw``.
 
@@ -24,7 +24,7 @@ Each period the node publishes ``name = ['elevator']``, ``position = [rad]`` (po
 trailing edge down), stamped with the node's time of the period, and ``/fbw/status``.
 
 ``/fbw/status`` is a ``JointState`` named vector
-(``ground_sim.fcs.fbw_loop.STATUS_NAMES``, units in ``STATUS_UNITS``; booleans are 0/1,
+(``ground_sim.runtime.fbw_loop.STATUS_NAMES``, units in ``STATUS_UNITS``; booleans are 0/1,
 ``mode`` indexes ``control_laws.MODES``) with the same stamp as the command. A named vector
 rather than ``diagnostic_msgs/DiagnosticStatus``: every
 field is a number to plot against the state (q_cmd against q), it carries a stamp
@@ -41,7 +41,7 @@ Timing
     Each new ``/ground_sim/outputs`` sample (the simulator publishes it right after the
     state of the same tick) runs a period at once, and each valid ``/joy`` sample between
     two of them computes that period again with the new stick
-    (:meth:`ground_sim.fcs.fbw_loop.FbwLoop.retick`: one law step per state sample, so
+    (:meth:`ground_sim.runtime.fbw_loop.FbwLoop.retick`: one law step per state sample, so
     ``rate_hz`` must be the simulator's ``publish_rate_hz``). The surface command then
     leaves as soon as its inputs arrive, with no sampling wait of its own. A watchdog
     timer at ``rate_hz`` runs a period at each of its ticks while no sample came for
@@ -54,7 +54,7 @@ Either way the node's clock is ROS time: with ``use_sim_time:=true`` it
 follows ``/clock`` (the simulator's fast mode), else wall time (its real-time mode). Input
 ages are measured on the same clock; the joystick's age on the wall clock (a person moves
 it). Stale or missing inputs: the last command is held and ``stale = 1`` is reported (see
-:mod:`ground_sim.fcs.fbw_loop`); nothing non-finite is ever published.
+:mod:`ground_sim.runtime.fbw_loop`); nothing non-finite is ever published.
 
 Parameters
 ----------
@@ -87,9 +87,9 @@ from ground_sim.aircraft import load_aircraft
 from ground_sim.fcs.control_laws import load_pitch_law_config
 from ground_sim.fcs.control_laws import PitchLaw
 from ground_sim.fcs.control_laws import TailGeometry
-from ground_sim.fcs.fbw_loop import fallback_mapping
-from ground_sim.fcs.fbw_loop import FbwLoop
-from ground_sim.fcs.fbw_loop import STATUS_NAMES
+from ground_sim.runtime.fbw_loop import fallback_mapping
+from ground_sim.runtime.fbw_loop import FbwLoop
+from ground_sim.runtime.fbw_loop import STATUS_NAMES
 from ground_sim.nodes._run import make_executor
 from ground_sim.nodes._run import run_node
 from ground_sim.pilots.mapping import load_mapping

@@ -6,7 +6,7 @@ Pure Python, no ROS. ``ground_sim.nodes.scripted_pilot_node`` feeds it the named
 (and, when the joystick cannot say it, on ``/ground_sim/cmd/throttle`` and ``.../brakes``);
 :func:`fly` closes the same loop offline around :class:`ground_sim.sim.Simulator`, through the
 simulator node's own command arbitration (:class:`ground_sim.runtime.command_mux.CommandMux`) and,
-for a fly-by-wire profile, the FBW node's loop (:class:`ground_sim.fcs.fbw_loop.FbwLoop`).
+for a fly-by-wire profile, the FBW node's loop (:class:`ground_sim.runtime.fbw_loop.FbwLoop`).
 
 Phases
 ------

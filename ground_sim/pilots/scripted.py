@@ -17,6 +17,8 @@ import math
 import struct
 import typing
 
+from ground_sim.aircraft import load_aircraft
+from ground_sim.fcs.control_laws import load_pitch_law_config
 from ground_sim.pilots.mapping import CHANNEL_RANGES
 from ground_sim.pilots.mapping import CHANNELS as JOY_CHANNELS
 from ground_sim.pilots.mapping import JoystickMapping
@@ -471,7 +473,6 @@ class ScriptedPilot:
 
     def __init__(self, profile, aircraft=None, mapping=None, q_max=None):
         if aircraft is None:
-            from ground_sim.aircraft import load_aircraft
             aircraft = load_aircraft()
         if mapping is None:
             mapping = load_mapping()
@@ -479,7 +480,6 @@ class ScriptedPilot:
             raise TypeError('mapping must be a ground_sim.pilots.mapping.JoystickMapping')
         check_mapping(mapping)
         if q_max is None:
-            from ground_sim.fcs.control_laws import load_pitch_law_config
             q_max = load_pitch_law_config().q_max
         self.profile = profile
         self.aircraft = aircraft
