@@ -59,8 +59,10 @@ def test_a_second_copy_at_another_path_loads_the_first_copys_compiled_code(tmp_p
 def test_up_on_an_empty_cache_compiles_first_then_flies(tmp_path):
     env = ros_env(log_dir=tmp_path / 'ros_log')
     env['GROUND_SIM_CACHE_DIR'] = str(tmp_path / 'cache')
+    # fast with the FBW: the sim in lockstep with the law, so the flight does not depend on
+    # the machine's load (a direct-law pilot over DDS at 20x real time does)
     r = subprocess.run([sys.executable, '-m', 'ground_sim.cli', 'up', '--clock', 'fast',
-                        '--no-fbw', '--out', str(tmp_path / 'up'), '--json', '--t-max', '150'],
+                        '--out', str(tmp_path / 'up'), '--json', '--t-max', '150'],
                        env=env, capture_output=True, text=True, timeout=400)
     assert r.returncode == 0, r.stderr[-3000:]
     err = r.stderr

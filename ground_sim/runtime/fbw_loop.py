@@ -424,12 +424,7 @@ class FbwLoop:
         if self._t_tick is not None:
             self.missed_periods += max(int(round((t - self._t_tick) * c.rate_hz)) - 1, 0)
         self._t_tick = t
-        if self.stick_time is None:
-            stick, stick_age, lost = 0.0, -1.0, True
-        else:
-            stick_age = max(t_joy - self.stick_time, 0.0)
-            lost = stick_age > self.joy_timeout
-            stick = 0.0 if lost else self.stick
+        stick, stick_age, lost = self._stick(t_joy)
         age = self.inputs_age(t)
         reason = ''
         if age is None:
@@ -452,6 +447,15 @@ class FbwLoop:
             self.last = out
             self.held = elevator = out.elevator
         return self._result(elevator, stale, age, stick, lost, stick_age, out, reason)
+
+    def _stick(self, t_joy):
+        """(stick [-1, 1], its age [s] (-1: none yet), lost) at ``t_joy`` [s]: neutral when
+        no stick came yet or the last is older than ``joy_timeout``."""
+        if self.stick_time is None:
+            return 0.0, -1.0, True
+        stick_age = max(t_joy - self.stick_time, 0.0)
+        lost = stick_age > self.joy_timeout
+        return (0.0 if lost else self.stick), stick_age, lost
 
     def retick(self, t_joy):
         """
@@ -476,12 +480,7 @@ class FbwLoop:
         if not self._can_retick:
             return None
         self.law.restore(self._before)
-        if self.stick_time is None:
-            stick, stick_age, lost = 0.0, -1.0, True
-        else:
-            stick_age = max(t_joy - self.stick_time, 0.0)
-            lost = stick_age > self.joy_timeout
-            stick = 0.0 if lost else self.stick
+        stick, stick_age, lost = self._stick(t_joy)
         out = self.law.step(self.law_inputs(stick))
         self.last = out
         self.held = out.elevator
