@@ -30,6 +30,20 @@ from ground_sim.units import FT
 from ground_sim.units import KT
 
 
+def _load_and_step(h, name, scen, seen):
+    """Load scenario ``name`` through ``~/load_scenario`` (it must succeed and be latched on
+    ``scen``), then step once and wait for a new message on ``seen``."""
+    from std_srvs.srv import Trigger
+    assert all(r.successful for r in h.set_params(scenario=name))
+    res = h.call(Trigger, '/ground_sim/load_scenario')
+    assert res.success, res.message
+    h.wait_until(lambda: json.loads(scen[-1].data)['name'] == name, 10.0,
+                 'the new latched scenario')
+    n = len(seen)
+    assert h.call(Trigger, '/ground_sim/step').success
+    h.wait_until(lambda: len(seen) > n, 10.0, f'a message after loading {name}')
+
+
 @pytest.mark.ros
 def test_scenario_parameter_service_topics_and_recording(tmp_path, harness_factory):  # noqa: F811
     from geometry_msgs.msg import Vector3Stamped
@@ -88,14 +102,7 @@ def test_scenario_parameter_service_topics_and_recording(tmp_path, harness_facto
             h.wait_until(lambda: len(wind) > n, 10.0, 'wind after the refusal')
             assert wind[-1].vector.x > 3.0
             # a good one: wet runway, calm
-            assert all(r.successful for r in h.set_params(scenario='wet_rto'))
-            res = h.call(Trigger, '/ground_sim/load_scenario')
-            assert res.success, res.message
-            h.wait_until(lambda: json.loads(scen[-1].data)['name'] == 'wet_rto', 10.0,
-                         'the new latched scenario')
-            n = len(outs)
-            assert h.call(Trigger, '/ground_sim/step').success
-            h.wait_until(lambda: len(outs) > n, 10.0, 'outputs after the load')
+            _load_and_step(h, 'wet_rto', scen, outs)
             vals = dict(zip(outs[-1].name, outs[-1].position))
             assert vals['runway_surface'] == SURFACES.index('wet')
             assert math.hypot(wind[-1].vector.x, wind[-1].vector.y) == 0.0
@@ -182,14 +189,7 @@ def test_load_scenario_refuses_invalid_yaml_and_stays_up(tmp_path, harness_facto
         assert wind[-1].vector.x > 3.0
         assert [json.loads(m.data)['name'] for m in scen] == ['tailwind']
         # the node answers a second, good call
-        assert all(r.successful for r in h.set_params(scenario='wet_rto'))
-        res = h.call(Trigger, '/ground_sim/load_scenario')
-        assert res.success, res.message
-        h.wait_until(lambda: json.loads(scen[-1].data)['name'] == 'wet_rto', 10.0,
-                     'the new latched scenario')
-        n = len(wind)
-        assert h.call(Trigger, '/ground_sim/step').success
-        h.wait_until(lambda: len(wind) > n, 10.0, 'wind after the good load')
+        _load_and_step(h, 'wet_rto', scen, wind)
         assert math.hypot(wind[-1].vector.x, wind[-1].vector.y) == 0.0     # wet_rto is calm
 
 

@@ -452,6 +452,14 @@ def env_update(t, xs, y, P, ep, es, xi):
 
 
 @jit
+def _fired(es, r):
+    """The ``r``-th event fired: (its index k, the offset of its state in ``es``, the offset
+    of its parameters in ``ep``)."""
+    k = int(es[ES_ORDER + r])
+    return k, ES_EVENT + k * len(EVENT_STATE), E_EVENT + k * len(EVENT)
+
+
+@jit
 def _trigger_value(kind, t, xs, y):
     """The quantity of a trigger kind (scenario units: s, kt, kt, ft, deg, m)."""
     if kind == 0:
@@ -496,12 +504,10 @@ def env_events(t, xs, y, P, ep, es):
             es[ES_NFIRED] += 1.0
     cut = False
     for r in range(int(es[ES_NFIRED])):
-        k = int(es[ES_ORDER + r])
-        f = ES_EVENT + k * len(EVENT_STATE)
+        k, f, v = _fired(es, r)
         if es[f + F_APPLIED] != 0.0 or t < es[f + F_DUE]:
             continue
         es[f + F_APPLIED] = 1.0
-        v = E_EVENT + k * len(EVENT)
         a = int(ep[v + V_ACTION])
         if a == A_CUT:
             cut = True
@@ -544,11 +550,9 @@ def env_command(t, ur, u, y, P, ep, es):
         u[j] = ur[j]
     changed = False
     for r in range(int(es[ES_NFIRED])):
-        k = int(es[ES_ORDER + r])
-        f = ES_EVENT + k * len(EVENT_STATE)
+        k, f, v = _fired(es, r)
         if es[f + F_APPLIED] == 0.0:
             continue
-        v = E_EVENT + k * len(EVENT)
         a = int(ep[v + V_ACTION])
         iu = int(ep[v + V_TARGET])
         if a == A_JAM:
@@ -601,10 +605,8 @@ def env_command(t, ur, u, y, P, ep, es):
             u[_BL] = 1.0
             u[_BR] = 1.0
     for r in range(int(es[ES_NFIRED])):     # a failed brake gives nothing, whoever asks
-        k = int(es[ES_ORDER + r])
-        v = E_EVENT + k * len(EVENT)
-        if es[ES_EVENT + k * len(EVENT_STATE) + F_APPLIED] != 0.0 and \
-                ep[v + V_ACTION] == A_BRAKE:
+        k, f, v = _fired(es, r)
+        if es[f + F_APPLIED] != 0.0 and ep[v + V_ACTION] == A_BRAKE:
             u[int(ep[v + V_TARGET])] = 0.0
     # the command of this step, for the recognition hold of the next
     es[ES_PREV] = u[_DA]
@@ -623,11 +625,9 @@ def env_measure(xs, y, ep, es, out):
     out[1] = xs[_Q]
     out[2] = y[_H_GEAR]
     for r in range(int(es[ES_NFIRED])):
-        k = int(es[ES_ORDER + r])
-        f = ES_EVENT + k * len(EVENT_STATE)
+        k, f, v = _fired(es, r)
         if es[f + F_APPLIED] == 0.0:
             continue
-        v = E_EVENT + k * len(EVENT)
         action = ep[v + V_ACTION]
         j = int(ep[v + V_TARGET])
         if action == A_BIAS:
@@ -722,9 +722,9 @@ class Environment:
         """(event index, action index) of the applied events, in firing order."""
         es, ep = self.state, self.params
         for r in range(int(es[ES_NFIRED])):
-            k = int(es[ES_ORDER + r])
-            if es[ES_EVENT + k * len(EVENT_STATE) + F_APPLIED] != 0.0:
-                yield k, int(ep[E_EVENT + k * len(EVENT) + V_ACTION])
+            k, f, v = _fired(es, r)
+            if es[f + F_APPLIED] != 0.0:
+                yield k, int(ep[v + V_ACTION])
 
     @property
     def fired(self):
@@ -733,8 +733,7 @@ class Environment:
         es = self.state
         out = {}
         for r in range(int(es[ES_NFIRED])):
-            k = int(es[ES_ORDER + r])
-            f = ES_EVENT + k * len(EVENT_STATE)
+            k, f, _ = _fired(es, r)
             out[self.scenario.events[k].name] = {'t_trigger_s': float(es[f + F_TTRIG]),
                                                  't_action_s': float(es[f + F_DUE])}
         return out
