@@ -234,7 +234,6 @@ class Watcher:
 
     def __init__(self):
         from diagnostic_msgs.msg import DiagnosticArray
-        from rcl_interfaces.srv import SetParameters
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
         from std_srvs.srv import Trigger
@@ -245,7 +244,9 @@ class Watcher:
         self.worst = {'tick_work_max_ms': 0.0, 'lateness_max_ms': 0.0}
         self.diag_count = 0
         self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag, 50)
-        self.set_params = self.node.create_client(SetParameters, '/ground_sim/set_parameters')
+        # readiness and the clock: the bring-up's own (nodes.bringup.StartUp)
+        from ground_sim.nodes.bringup import StartUp
+        self.startup = StartUp(self.node)
         self.reset_sim = self.node.create_client(Trigger, '/ground_sim/reset')
         self.reset_fbw = self.node.create_client(Trigger, '/fbw/reset')
 
@@ -285,24 +286,14 @@ class Watcher:
         return future.result()
 
     def ready(self, names):
-        """True when every node in ``names`` is visible and the sim's services are up."""
-        seen = {n for n, _ in self.node.get_node_names_and_namespaces()}
-        return (set(names) <= seen and self.set_params.service_is_ready()
-                and self.reset_sim.service_is_ready() and self.reset_fbw.service_is_ready())
+        """True when every node in ``names`` answers (:meth:`StartUp.waiting_for`) and the
+        reset services are up."""
+        return (not self.startup.waiting_for(names) and self.reset_sim.service_is_ready()
+                and self.reset_fbw.service_is_ready())
 
     def start_clock(self):
         """Switch the sim to ``clock_mode`` realtime; return (ok, reason)."""
-        from rcl_interfaces.msg import Parameter
-        from rcl_interfaces.msg import ParameterType
-        from rcl_interfaces.msg import ParameterValue
-        from rcl_interfaces.srv import SetParameters
-        req = SetParameters.Request()
-        req.parameters = [Parameter(name='clock_mode', value=ParameterValue(
-            type=ParameterType.PARAMETER_STRING, string_value='realtime'))]
-        res = self.call(self.set_params, req)
-        if res is None:
-            return False, 'no answer from /ground_sim/set_parameters'
-        return bool(res.results[0].successful), res.results[0].reason
+        return self.startup.set_clock_mode(self.executor, 'realtime')
 
     def reset(self):
         """Reset the sim (at rest) and the fbw law; return (ok, message)."""

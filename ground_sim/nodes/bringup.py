@@ -161,37 +161,23 @@ class Children:
             return ''
 
 
-class BringUp(Node):
-    """The watcher node: readiness, clock start, progress and the flight log."""
+class StartUp:
+    """
+    The start of a bring-up, for the node that watches it: which nodes are ready, and the
+    simulator's clock switched on (the bring-up's and the soak benchmark's watcher).
 
-    def __init__(self):
-        super().__init__('bringup')
-        self.log = FlightLog()
-        self.phase = ''
-        self.t_sim = 0.0
-        qos = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
-        for topic in TOPICS:
-            self.create_subscription(JointState, topic,
-                                     lambda m, t=topic: self._on_vector(t, m), qos)
-        self.create_subscription(String, '/pilot/phase', self._on_phase, 10)
-        self.set_params = self.create_client(SetParameters, '/ground_sim/set_parameters')
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The watching node (its clients are created on it).
+
+    """
+
+    def __init__(self, node):
+        self.node = node
+        self.set_params = node.create_client(SetParameters, '/ground_sim/set_parameters')
         self._pings = {}     # node name -> (client, pending future or None)
         self.answered = set()
-
-    def _on_vector(self, topic, msg):
-        t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
-        self.log.on_vector(topic, t, msg.name, msg.position)
-        if topic == '/ground_sim/outputs':
-            self.t_sim = t
-
-    def _on_phase(self, msg):
-        self.phase = msg.data
-
-    def spin_for(self, executor, seconds):
-        """Serve callbacks for ``seconds`` [s] of wall time."""
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            executor.spin_once(timeout_sec=min(0.05, max(end - time.monotonic(), 0.0)))
 
     def waiting_for(self, expected_nodes):
         """
@@ -209,8 +195,8 @@ class BringUp(Node):
             if name in self.answered:
                 continue
             if name not in self._pings:
-                self._pings[name] = (self.create_client(ListParameters,
-                                                        f'/{name}/list_parameters'), None)
+                self._pings[name] = (self.node.create_client(ListParameters,
+                                                             f'/{name}/list_parameters'), None)
             client, future = self._pings[name]
             if future is None and client.service_is_ready():
                 self._pings[name] = (client, client.call_async(ListParameters.Request()))
@@ -239,6 +225,38 @@ class BringUp(Node):
                 return bool(res.successful), res.reason
         return False, (f'no answer from /ground_sim/set_parameters (node ground_sim of '
                        f'sim_node) in {timeout:.0f} s')
+
+
+class BringUp(Node):
+    """The watcher node: readiness and clock start (:class:`StartUp`), progress and the
+    flight log."""
+
+    def __init__(self):
+        super().__init__('bringup')
+        self.log = FlightLog()
+        self.phase = ''
+        self.t_sim = 0.0
+        qos = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+        for topic in TOPICS:
+            self.create_subscription(JointState, topic,
+                                     lambda m, t=topic: self._on_vector(t, m), qos)
+        self.create_subscription(String, '/pilot/phase', self._on_phase, 10)
+        self.startup = StartUp(self)
+
+    def _on_vector(self, topic, msg):
+        t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        self.log.on_vector(topic, t, msg.name, msg.position)
+        if topic == '/ground_sim/outputs':
+            self.t_sim = t
+
+    def _on_phase(self, msg):
+        self.phase = msg.data
+
+    def spin_for(self, executor, seconds):
+        """Serve callbacks for ``seconds`` [s] of wall time."""
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=min(0.05, max(end - time.monotonic(), 0.0)))
 
 
 NODE_NAMES = {'sim_node': 'ground_sim', 'fbw_node': 'fbw', 'scripted_pilot': 'scripted_pilot',
@@ -299,7 +317,7 @@ def run_bringup(clock='realtime', pilot='scripted', profile='normal_takeoff_fbw'
         t_start = time.monotonic()
         last = 0.0
         while True:
-            waiting = node.waiting_for(expected)
+            waiting = node.startup.waiting_for(expected)
             if not waiting:
                 break
             if progress and time.monotonic() - last > 2.0:
@@ -323,7 +341,7 @@ def run_bringup(clock='realtime', pilot='scripted', profile='normal_takeoff_fbw'
             line.stream.write(f'  live view: Foxglove -> open connection -> '
                               f'ws://localhost:{foxglove} (layout '
                               f'{config_path("foxglove", "takeoff.json")})\n')
-        ok, why = node.set_clock_mode(executor, clock)
+        ok, why = node.startup.set_clock_mode(executor, clock)
         if not ok:
             raise RuntimeError(f'cannot start the sim clock: {why}')
         t0 = time.monotonic()
